@@ -23,7 +23,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from cnnum import data  # noqa: E402
 from cnnum.robot import Simulation, load_controller_file, run_episode  # noqa: E402
-from cnnum.robot.episode import Brain, Trace  # noqa: E402
+from cnnum.robot.episode import DirectBrain as Brain  # noqa: E402
+from cnnum.robot.episode import Trace
 from cnnum.robot.world import Motors, build, step  # noqa: E402
 
 

@@ -83,6 +83,13 @@ SCHEMA = {
     },
     "analog": {
         "substep": _f(0.05, 0, 0.5, "integration sub-step in tau", lo_open=True),
+        "network_substep": _f(None, 0, 0.5, "continuous time: the sub-step of network runs "
+                              "(closed-loop controllers) in tau; null: substep",
+                              lo_open=True, nullable=True),
+        "time": Field("choice", "program-step", choices=("program-step", "continuous"),
+                      doc="program-step (v1): network runs step at the program's dt; "
+                      "continuous: every transient and network run is integrated at "
+                      "substep whatever dt the program writes (the dt is only a hint)"),
         "precision": Field("choice", "float32", choices=("float32", "float64"),
                            doc="arithmetic of the emulation"),
         "coef_bits": _i(0, 0, 16, "bits of the programmable coefficient grid over "

@@ -172,3 +172,46 @@ def analog_run_naive(x0, g, coef, inv_tau, dt, steps, boundary_kind, value, nois
             x = x + noise * np.sqrt(dt) * unit_noise_naive(key, step, (h, w))
         x = np.clip(x, -1.0, 1.0)
     return x
+
+
+def small_noise_naive(key, step, n):
+    """The small-network kernel's noise: splitmix64(key ^ splitmix64(step * P + cell))."""
+    with np.errstate(over="ignore"):
+        c = _U64(step) * _U64(0x100000001B3) + np.arange(n, dtype=_U64)
+        z = splitmix64_naive(_U64(key) ^ splitmix64_naive(c))
+    m = _U64(0xFFFF)
+    s = (z & m) + ((z >> _U64(16)) & m) + ((z >> _U64(32)) & m) + (z >> _U64(48))
+    return (s.astype(float) - 4 * 65535 / 2) / np.sqrt(4 * (65536.0**2 - 1) / 12)
+
+
+def small_fsr_run(x, u, A, B, z, inv_tau, shape, boundaries, src, noise, dt, steps, key):
+    """Layers (q, H*W) of FSR cells, every layer reading the previous step of all layers:
+    x_q <- clip(x_q + dt*inv_tau_q*(-x_q + A_q (*) x_q + B_q (*) v_q + z_q) + noise_q
+    sqrt(dt) n), v_q = the external input u_q or the output of layer src[q]. Per-cell
+    coefficients A, B (q, taps, H*W) in row-major tap order; boundaries (kind, value)."""
+    h, w = shape
+    k = int(round(np.sqrt(A.shape[1])))
+    r = k // 2
+    x = np.array(x, float)
+    n_layers = x.shape[0]
+    for step in range(steps):
+        old = x.copy()
+        for q in range(n_layers):
+            kind, value = boundaries[q]
+
+            def corr(coef, v, kind=kind, value=value):
+                p = pad_like_boundary(v.reshape(h, w), r, kind, value)
+                out = np.zeros((h, w))
+                for t in range(k * k):
+                    di, dj = divmod(t, k)
+                    out += coef[t].reshape(h, w) * p[di:di + h, dj:dj + w]
+                return out.ravel()
+
+            v = u[q] if src[q] < 0 else old[src[q]]
+            f = -old[q] + corr(A[q], old[q]) + corr(B[q], v) + z[q]
+            new = old[q] + dt * inv_tau[q] * f
+            if noise[q]:
+                new = new + noise[q] * np.sqrt(dt) * small_noise_naive(key, step, x.size)[
+                    q * h * w:(q + 1) * h * w]
+            x[q] = np.clip(new, -1.0, 1.0)
+    return x

@@ -131,10 +131,11 @@ tick:
 
 @pytest.mark.parametrize("boundary", ["zero-flux", "fixed -0.5"])
 def test_analog_slot_identical_to_stepped_slot(boundary):
+    """The v1 analog model (program-step time): its fast slot equals stepping each layer."""
     from cnnum.backends.analog_network import AnalogNetwork
 
     rng = np.random.default_rng(11)
-    for chip in ("ace16k", "ace4k"):
+    for chip in ("ace16k@1", "ace4k@1"):
         for trial in range(2):
             net = random_network(rng, boundary, 2)
             net = Network([Layer(lay.name, lay.template.replace(

@@ -15,7 +15,7 @@ from cnnum.isa.image import read_image
 from cnnum.machine import Machine
 from cnnum.robot import load_controller_file
 from cnnum.robot.controller import cnn_controller, cpg_controller, genes_of
-from cnnum.robot.episode import Brain
+from cnnum.robot.episode import DirectBrain as Brain
 from cnnum.robot.files import ControllerFile
 
 

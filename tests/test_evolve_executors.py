@@ -9,9 +9,10 @@ import time
 import numpy as np
 import pytest
 
-from cnnum.evolve.executors import DaskExecutor, PoolExecutor, SerialExecutor
 from cnnum.evolve.experiment import loads_experiment
 from cnnum.evolve.run import Run
+from cnnum.parallel import DaskExecutor, PoolExecutor
+from cnnum.parallel import InlineExecutor as SerialExecutor
 from tests.robot_helpers import tiny_experiment_text
 
 

@@ -138,7 +138,8 @@ def test_reaction_diffusion_cpg_cell_oscillates_with_known_period():
 
 @pytest.mark.parametrize("chip", ["ideal", "ideal32"])
 def test_exact_equilibria_stay_exact(chip):
-    # FIGREC's unmarked objects sit at x = -1 with exactly zero drive (-x + A*y + B*u + z = 0 with dyadic coefficients). The ideal model must
+    # FIGREC's unmarked objects sit at x = -1 with exactly zero drive (-x + A*y + B*u + z
+    # = 0 with dyadic coefficients). The ideal model must
     # compute the drive before scaling by dt, so such cells never move: folding dt into
     # the coefficients would round them off the equilibrium and let them flip.
     mask = np.full((9, 12), -1.0)

@@ -81,7 +81,7 @@ def test_motor_commands_pass_force_and_max_velocity(monkeypatch):
 
 def test_brain_targets_map_onto_joint_ranges():
     ctrl = cnn_controller(np.zeros(19), np.zeros(19), initial_state_noise=0.0)
-    brain = episode_mod.Brain(ctrl, 60.0, 0)
+    brain = episode_mod.DirectBrain(ctrl, 60.0, 0)
     out = brain.tick(np.zeros(6))
     assert out.shape == (12,) and np.all(out == 0)
 

@@ -92,7 +92,7 @@ def test_neighbour_table_periodic_2x3():
 
 
 def test_fused_tick_equals_set_input_advance_output():
-    from cnnum.robot.episode import Brain
+    from cnnum.robot.episode import DirectBrain as Brain
 
     g = random_genomes(2, seed=11)
     ctrl = cnn_controller(g[0], g[1], arrangement="torus-3x2")

@@ -103,7 +103,7 @@ def test_bad_workloads_are_located(tmp_path, workload, message):
 
 def test_chip_brain_on_the_ideal_chip_ticks_like_the_direct_controller():
     from cnnum import backends
-    from cnnum.robot.episode import Brain
+    from cnnum.robot.episode import DirectBrain as Brain
     from cnnum.robot.files import load_controller_file
     from cnnum.sweep.workloads_walk import ChipBrain
 

@@ -136,7 +136,6 @@ class AnalogBackend(ChipMixin, Backend):
     def _run(self, template, u, x0, t_end, dt, method, tol) -> RunResult:
         require_euler(self, method)
         self.check_shape(x0.shape)
-        check_dt(template.A, dt, "euler", f"template {template.name}")
         if self.auto_io:
             u, x0 = self.io_in(u), self.io_in(x0)
         ft = self.dtype.type
@@ -152,7 +151,12 @@ class AnalogBackend(ChipMixin, Backend):
         taps = np.array([divmod(t, 2 * r + 1) for t in live], dtype=np.int64).reshape(-1, 2)
         coef = np.ascontiguousarray(eff["A"][live], dtype=ft)
         x = np.ascontiguousarray(x0, dtype=ft)
-        nsteps = max(1, int(round(t_end / dt)))
+        if self.continuous:     # no step on an analog array: integrate at the sub-step
+            nsteps = max(1, int(np.ceil(t_end / self.params["substep"] - 1e-9)))
+            dt = t_end / nsteps
+        else:
+            nsteps = max(1, int(round(t_end / dt)))
+        check_dt(template.A, dt, "euler", f"template {template.name}")
         key = np.random.SeedSequence([self.seed, _NOISE, self.runs]).generate_state(
             1, np.uint64)[0]
         self.runs += 1
@@ -172,9 +176,22 @@ class AnalogBackend(ChipMixin, Backend):
         """The machine's network slot (LOADN): identical results to stepping each layer
         through :meth:`run`, with the per-call set-up done once
         (:mod:`cnnum.backends.analog_network`)."""
-        from .analog_network import AnalogNetwork
+        from .analog_network import AnalogNetwork, ContinuousAnalogNetwork
 
+        if self.continuous:
+            return ContinuousAnalogNetwork(self, network, shape, dt)
         return AnalogNetwork(self, network, shape, dt)
+
+    @property
+    def controller_step(self) -> float | None:
+        return float(self.params.get("network_substep") or self.params["substep"])
+
+    @property
+    def continuous(self) -> bool:
+        """True when the model integrates at its own sub-step whatever dt a program asks
+        for (``analog.time: continuous``, the v2 profiles); False: the v1 model, which
+        steps at the requested dt."""
+        return self.params.get("time", "program-step") == "continuous"
 
     # --- memories and I/O ---------------------------------------------------------------
 

@@ -95,3 +95,84 @@ class AnalogNetwork:
                            L["r"], t.boundary.code, t.boundary.value, 1, 0.0)
                 state = x.astype(np.float64)
                 self.x[q], self.y[q] = state, state.copy()
+
+
+class ContinuousAnalogNetwork:
+    """The network slot of an analog chip in continuous time (``analog.time: continuous``).
+
+    An analog array has no time step: a run of T tau is integrated here at the profile's
+    ``substep`` (T is split into ceil(T / substep) equal steps), whatever dt the program
+    or the compiler wrote, so a program's dt is only a hint. The temporal noise keeps its
+    intensity per sqrt(tau) at any step. All layers and steps of a run are one kernel call
+    (:func:`cnnum.kernels.smallnet.small_fsr_run`), with this chip instance's per-cell
+    coefficients (``effective_coefficients``) and its own counter-based noise stream.
+    """
+
+    def __init__(self, backend, net, shape, dt: float):
+        from ..kernels.padding import neighbour_table
+
+        backend.check_shape(shape)
+        self.backend = backend
+        self.shape = tuple(int(s) for s in shape)
+        self.substep = float(backend.params.get("network_substep") or backend.params["substep"])
+        n = len(net.layers)
+        cells = self.shape[0] * self.shape[1]
+        loaded = [backend.load(lay.template) for lay in net.layers]
+        r = max(t.radius for t in loaded)
+        k = (2 * r + 1) ** 2
+        self.A = np.zeros((n, k, cells))
+        self.B = np.zeros((n, k, cells))
+        self.z = np.zeros((n, cells))
+        self.inv_tau = np.zeros((n, cells))
+        self.tables = np.zeros((n, cells, k), np.int64)
+        self.fills = np.zeros(n)
+        self.src = np.full(n, -1, np.int64)
+        for q, (lay, t) in enumerate(zip(net.layers, loaded, strict=True)):
+            eff = backend.effective_coefficients(t, self.shape)
+            at = _embed(t.radius, r)
+            self.A[q, at] = eff["A"].reshape(len(at), cells)
+            self.B[q, at] = eff["B"].reshape(len(at), cells)
+            self.z[q] = np.ravel(eff["z"])
+            self.inv_tau[q] = np.ravel(eff["inv_tau"])
+            self.tables[q] = neighbour_table(self.shape, r, t.boundary.code)
+            self.fills[q] = t.boundary.value
+            if lay.input is not None:
+                self.src[q] = net.index[lay.input]
+        self.noise = float(backend.params["noise"])
+        self.key = np.random.SeedSequence([backend.seed, _NOISE, 1 << 20, backend.runs]) \
+            .generate_state(1, np.uint64)[0]
+        backend.runs += 1          # a network load takes one run number of the chip's noise
+        self.step = 0
+        self.x = np.zeros((n, cells))
+        self.g0 = self.z.copy()
+
+    def set_input(self, index, values):
+        from ..kernels.smallnet import fold_input
+
+        u = np.ascontiguousarray(np.broadcast_to(np.asarray(values, float), self.shape)
+                                 .ravel())
+        fold_input(u, self.B[index], self.z[index], self.tables[index],
+                   float(self.fills[index]), self.g0[index])
+
+    def set_state(self, index, values):
+        self.x[index] = np.broadcast_to(np.asarray(values, float), self.shape).ravel()
+
+    def output(self, index):
+        return np.clip(self.x[index], -1.0, 1.0).reshape(self.shape)
+
+    def advance(self, steps, dt):
+        from ..kernels.smallnet import small_fsr_run
+
+        total = steps * dt
+        n = max(1, int(np.ceil(total / self.substep - 1e-9)))
+        h = total / n
+        amp = np.full(len(self.x), self.noise * np.sqrt(h))
+        self.step = small_fsr_run(self.x, self.g0, self.A, self.B, self.z, self.inv_tau,
+                                  self.tables, self.fills, self.src, amp, h, n,
+                                  np.uint64(self.key), self.step)
+
+
+def _embed(r: int, R: int) -> np.ndarray:
+    """Positions of a radius-r template's taps in a radius-R tap list."""
+    return np.array([(di + R - r) * (2 * R + 1) + dj + R - r
+                     for di in range(2 * r + 1) for dj in range(2 * r + 1)])

@@ -36,6 +36,14 @@ class Backend(ABC):
     def default_dt(self) -> float:
         return 0.1
 
+    @property
+    def controller_step(self) -> float | None:
+        """The network step (tau) this chip gives a continuous-time controller: None on
+        the ideal model (the controller's own or the default step, a numerical choice);
+        an emulated-digital chip's h (part of what it computes); an analog chip's
+        sub-step (a simulation setting: the array integrates continuously)."""
+        return None
+
     def load(self, template: Template) -> Template:
         """Check a template against the chip and return what the chip will actually run."""
         return template

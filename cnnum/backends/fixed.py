@@ -39,6 +39,10 @@ class FixedBackend(ChipMixin, Backend):
     def default_dt(self) -> float:
         return self.h
 
+    @property
+    def controller_step(self) -> float:
+        return float(self.h)
+
     def load(self, template: Template) -> Template:
         """The chip runs every template under FSR (its state is its output)."""
         self.check_template(template)

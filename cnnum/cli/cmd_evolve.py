@@ -16,6 +16,10 @@ def register(sub) -> None:
     p.add_argument("--scheduler", metavar="ADDR", default=None,
                    help="a Dask scheduler address (tcp://host:port) to evaluate on")
     p.add_argument("--resume", action="store_true", help="continue a stopped run in RUN_DIR")
+    p.add_argument("--chip", metavar="CHIP", default=None,
+                   help="evolve on this chip model (ideal, castle12, ace16k, ...): every "
+                   "candidate runs as its compiled program on it; overrides the experiment's "
+                   "chip: section")
     p.add_argument("--optimizer", choices=("ga", "cma"), default=None,
                    help="override the experiment's optimizer")
     p.add_argument("--no-progress", action="store_true", help="a line per generation instead "
@@ -26,16 +30,21 @@ def register(sub) -> None:
 def run(args) -> int:
     from dataclasses import replace
 
-    from ..errors import InputError
-    from ..evolve.executors import make_executor
     from ..evolve.experiment import load_experiment
     from ..evolve.run import Run
+    from ..parallel import make_executor
 
     exp = load_experiment(args.experiment)
     if args.optimizer:
         exp = replace(exp, optimizer=args.optimizer)
-    if args.workers is not None and args.workers < 1:
-        raise InputError(f"--workers must be >= 1, got {args.workers}")
+    if args.chip:
+        from ..errors import SettingsError
+        from ..robot.files import check_chip
+
+        keep = {k: v for k, v in (exp.chip or {}).items() if k == "compile"}
+        exp = replace(exp, chip=check_chip({"name": args.chip, **keep},
+                                           lambda msg, *where: SettingsError(
+                                               msg, field="--chip")))
     executor = make_executor(args.workers, args.scheduler)
     try:
         progress = not args.no_progress and sys.stderr.isatty()

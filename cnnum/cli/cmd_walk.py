@@ -1,49 +1,107 @@
-"""cnnum walk CONTROLLER.yaml [--seconds 20] [--gif F] [--gui]
+"""cnnum walk [CONTROLLER.yaml | PROG.cnnasm | PROG.cnnb] [--chip C] [--json] ...
 
-A compiled program (PROG.cnnasm or .cnnb) walks on a chip: see cnnum.compile.walk."""
+With no controller, walks the controller bundled for the chip (``sim/evolved_<chip>_v2``).
+A controller YAML runs on the chip's model: on ``ideal`` on the float fast path, on any
+other chip compiled for it and run as its CNN-UM program. A compiled program walks on the
+chip it names (see :mod:`cnnum.compile.walk`)."""
 
 from __future__ import annotations
+
+import json
+import math
+import sys
 
 
 def register(sub) -> None:
     p = sub.add_parser("walk", help="walk the hexapod with a controller and print the distance",
-                       description="Run a controller file (an evolved best.yaml, the bundled "
-                       "sim/evolved_v1.yaml or the CPG sim/cpg_v1.yaml) in PyBullet.")
-    p.add_argument("controller", help="controller YAML, or a program from cnnum compile "
-                   "(.cnnasm, .cnnb)")
+                       description="Run a controller in PyBullet: a controller file (an "
+                       "evolved best.yaml, a bundled sim/*.yaml), a compiled program, or, "
+                       "with none, the controller bundled for --chip. Exit status 0 for a "
+                       "valid walk, 1 for an invalid one (flipped, NaN), 2 for bad input.")
+    p.add_argument("controller", nargs="?", default=None,
+                   help="controller YAML, or a program from cnnum compile (.cnnasm, .cnnb); "
+                   "default: the controller bundled for --chip")
     p.add_argument("--seconds", type=float, default=None,
                    help="seconds to walk after settling (default: the file's, 20)")
-    p.add_argument("--seed", type=int, default=None, help="evaluation seed (default: file's)")
+    p.add_argument("--seed", type=int, default=None,
+                   help="controller YAML: the episode seed (initial CNN states; default: "
+                   "the file's); program: the chip instance")
+    p.add_argument("--chip-seed", type=int, default=0,
+                   help="controller YAML on a chip: the chip instance (mismatch, noise)")
+    p.add_argument("--dt", type=float, default=None,
+                   help="the network's integration step in tau (default: the chip's; "
+                   "ideal: the controller's dt_tau or 0.01)")
     p.add_argument("--gif", metavar="F", default=None, help="write an animated GIF of the walk")
     p.add_argument("--fps", type=float, default=10.0, help="GIF frames per second")
     p.add_argument("--gui", action="store_true", help="a PyBullet GUI window (needs a display)")
-    # Hook (issue 6): compiled programs walk on a chip model (options in cnnum.compile.walk).
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     from ..compile.walk import add_arguments
 
     add_arguments(p)
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def check_args(args) -> None:
     from ..errors import InputError
-    from ..robot import load_controller_file
-    from ..robot.render import walk
 
-    if str(args.controller).endswith((".cnnasm", ".cnnb")):   # hook (issue 6): a program
+    def positive(name, v):
+        if v is not None and not (math.isfinite(v) and v > 0):
+            raise InputError(f"must be a finite number > 0, got {v}", field=name)
+
+    positive("--seconds", args.seconds)
+    positive("--fps", args.fps)
+    positive("--dt", args.dt)
+    if args.dt is not None and args.dt > 1:
+        raise InputError(f"must be at most 1 tau, got {args.dt}", field="--dt")
+    for name in ("seed", "chip_seed", "episode_seed"):
+        v = getattr(args, name, None)
+        if v is not None and v < 0:
+            raise InputError(f"must be >= 0, got {v}",
+                             field=f"--{name.replace('_', '-')}")
+    if args.gif:
+        from ..fileio import check_output_file
+
+        check_output_file(args.gif, "--gif")
+
+
+def run(args) -> int:
+    check_args(args)
+    if args.controller and str(args.controller).endswith((".cnnasm", ".cnnb")):
         from ..compile.walk import run_program
 
         return run_program(args)
-    f = load_controller_file(args.controller)
-    if args.seconds is not None and not args.seconds > 0:
-        raise InputError(f"--seconds must be > 0, got {args.seconds}")
-    seed = f.seed if args.seed is None else args.seed
-    r = walk(f, seconds=args.seconds, seed=seed, gif=args.gif, fps=args.fps, gui=args.gui)
-    axis = f.simulation.fitness_axis
-    if r["valid"]:
-        print(f"walked {r['distance']:.3f} m along {axis} in {r['seconds']:g} s "
-              f"({f.controller.kind} controller, seed {seed}); wall {r['wall_s']:.2f} s")
+    from ..compile.walk import walk_controller_file
+
+    r = walk_controller_file(args.controller, chip=args.chip, chip_seed=args.chip_seed,
+                             overrides=args.chip_set or None, episode_seed=args.seed,
+                             seconds=args.seconds, dt=args.dt, gif=args.gif, fps=args.fps,
+                             gui=args.gui)
+    return report(r, args)
+
+
+def report(r: dict, args) -> int:
+    """Print the walk (a line, or JSON); exit 0 valid, 1 invalid."""
+    if args.json:
+        keys = ("distance_m", "valid", "reason", "chip", "evolved_for", "controller", "seed",
+                "chip_seed", "dt_tau", "seconds", "joint_speed_p99", "joint_speed_max",
+                "joint_speed_limit", "chip_time_s", "wall_s")
+        print(json.dumps({k: r.get(k) for k in keys}))
     else:
-        print(f"invalid walk: {r['reason']} ({f.controller.kind} controller, seed {seed})")
-    if args.gif:
-        print(f"wrote {args.gif}")
+        where = f"{r['controller']} on chip {r['chip']}"
+        if r.get("evolved_for") and r["evolved_for"] != r["chip"]:
+            where += f" (evolved for {r['evolved_for']})"
+        speeds = (f"; joint speed p99 {r['joint_speed_p99']:.2f}, max "
+                  f"{r['joint_speed_max']:.2f} of {r['joint_speed_limit']:g} rad/s"
+                  if r.get("joint_speed_p99") is not None else "")
+        if r["valid"]:
+            print(f"walked {r['distance_m']:.3f} m along {r['axis']} in {r['seconds']:g} s "
+                  f"({where}, seed {r['seed']}){speeds}; wall {r['wall_s']:.2f} s")
+        else:
+            print(f"invalid walk: {r['reason']} ({where}, seed {r['seed']})")
+        if args.gif:
+            print(f"wrote {args.gif}")
+    if not r["valid"]:
+        if args.json:
+            print(f"cnnum walk: invalid walk: {r['reason']}", file=sys.stderr)
+        return 1
     return 0

@@ -56,6 +56,8 @@ class ProgramBrain:
         for q, name in enumerate(h.layers):
             m.bind(f"x0_{name}", x0[q])
         self.sensor = h.sensor_layer
+        self.needs_sensors = self.sensor is not None
+        self.dt = pc.program.dt
         self._vec = np.zeros(n)
         self._out = np.zeros(2 * len(self.cells))
         self.ticks = 0
@@ -74,6 +76,11 @@ class ProgramBrain:
         if self.ticks == 1:
             self.after_first_tick = m.chip_time   # start-up (LOADN, initial states) + 1 tick
         return self._out.copy()
+
+    @property
+    def chip_time(self) -> float:
+        """Chip seconds used so far (the machine's timing model)."""
+        return self.machine.chip_time
 
     @property
     def chip_time_per_tick(self) -> float:

@@ -33,6 +33,7 @@ from .. import fixedpoint as fx
 from ..boundary import Boundary
 from ..errors import CompileError
 from ..isa import assemble
+from ..robot.controller import integration
 from . import emit
 from .harness import from_controller_file
 
@@ -89,18 +90,23 @@ class Compiled:
 
 
 def compile_controller(cfile, chip="ideal", *, boundary: str | None = None,
-                       clamp: bool = False, source_name: str = "") -> Compiled:
-    """A :class:`Compiled` program for ``cfile`` (a ControllerFile) on ``chip``."""
+                       clamp: bool = False, source_name: str = "",
+                       dt: float | None = None) -> Compiled:
+    """A :class:`Compiled` program for ``cfile`` (a ControllerFile) on ``chip``.
+
+    The network's step follows the chip's time semantics
+    (:func:`cnnum.robot.controller.integration`): a discrete-time controller keeps its
+    Euler step; a continuous one gets castle12's h, an analog chip's sub-step (a hint:
+    the chip integrates continuously) or the ideal model's step; ``dt`` overrides."""
     backend = backends.get(chip)
     ctrl = cfile.controller
     if ctrl.kind == "openloop":
         raise CompileError("an open-loop gait has no network to compile")
     changes: list[str] = []
     sim = cfile.simulation
-    dt = ctrl.dt(sim.control_hz)
+    dt, steps = integration(ctrl, sim.control_hz, backend.controller_step, dt)
     plan = Plan(tuple(ctrl.arrangement.shape), dict(ctrl.arrangement.cells),
-                *_wiring(ctrl.network), ctrl.sensor_layer, dict(ctrl.drive), dt,
-                int(ctrl.euler_steps))
+                *_wiring(ctrl.network), ctrl.sensor_layer, dict(ctrl.drive), dt, steps)
     _check_resources(plan, backend)
     _check_gains(plan)
     plan.templates = [(n, _boundary(t, backend, boundary, changes)) for n, t in plan.templates]

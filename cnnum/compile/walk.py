@@ -11,8 +11,9 @@ from ..errors import InputError
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--chip", default="ideal", metavar="CHIP",
-                   help="for a program (.cnnasm/.cnnb): the chip model it runs on")
+    p.add_argument("--chip", default=None, metavar="CHIP",
+                   help="the chip model to walk on (default: the one the controller was "
+                   "evolved for, else ideal); with no controller, its bundled controller")
     p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    dest="chip_set", help="for a program: override a chip profile parameter")
     p.add_argument("--harness", default=None, metavar="FILE",
@@ -46,9 +47,72 @@ def walk_program(pc, *, seconds=None, seed=None, gif=None, fps=10.0):
     return r
 
 
+BUNDLED = {"ideal": "evolved_ideal_v2", "castle12": "evolved_castle12_v2",
+           "ace16k": "evolved_ace16k_v2"}
+
+
+def bundled_controller(chip: str):
+    """The path of the controller bundled for ``chip`` (evolved on it)."""
+    from .. import data
+    from ..errors import did_you_mean
+
+    name = chip.split("@")[0].split(".v")[0]
+    if name not in BUNDLED:
+        raise InputError(f"no controller is bundled for chip {chip!r}"
+                         f"{did_you_mean(name, BUNDLED)}; bundled for: {', '.join(BUNDLED)}",
+                         field="--chip")
+    return data.path("sim", f"{BUNDLED[name]}.yaml")
+
+
+def walk_controller_file(path, *, chip=None, chip_seed: int = 0, overrides=None,
+                         episode_seed=None, seconds=None, dt=None, gif=None, fps=10.0,
+                         gui=False) -> dict:
+    """Walk a controller file (default: the one bundled for ``chip``) on ``chip`` (default:
+    the chip it was evolved for, else ideal): the result of run_episode plus what was
+    walked where ('controller', 'chip', 'evolved_for', 'distance_m', 'axis')."""
+    from pathlib import Path
+
+    from .. import backends
+    from ..robot import load_controller_file
+    from ..robot.render import walk
+
+    if path is None:
+        path = bundled_controller(chip or "ideal")
+    cfile = load_controller_file(path)
+    evolved_for = (cfile.chip or {}).get("name") or cfile.provenance.get("chip")
+    chip = chip or evolved_for or "ideal"
+    backends.get(chip, seed=chip_seed, overrides=overrides)     # an unknown chip: did you mean
+    seed = cfile.seed if episode_seed is None else episode_seed
+    if chip == "ideal" and not overrides:
+        r = walk(cfile, seconds=seconds, seed=seed, gif=gif, fps=fps, gui=gui, dt=dt)
+    else:
+        if cfile.controller.kind == "openloop":
+            raise InputError("an open-loop gait has no network to run on a chip; walk it "
+                             "without --chip", field="--chip")
+        spec = cfile.chip if (cfile.chip or {}).get("name") == chip else None
+        r = walk_on_chip(cfile, chip, chip_seed=chip_seed, overrides=overrides,
+                         seconds=seconds, episode_seed=seed, dt=dt, gif=gif, fps=fps,
+                         **((spec or {}).get("compile") or _default_compile(chip, cfile)))
+    r.update(controller=Path(path).stem, chip=chip, evolved_for=evolved_for,
+             chip_seed=int(chip_seed), seed=int(seed), axis=cfile.simulation.fitness_axis,
+             distance_m=r["distance"])
+    return r
+
+
+def _default_compile(chip, cfile) -> dict:
+    """A chip without the controller's boundary (an analog array has no periodic wiring)
+    walks it with zero-flux instead, as the chip-in-the-loop experiments do."""
+    from .. import profiles
+
+    bounds = profiles.load(chip).resources.boundaries
+    used = {lay.template.boundary.kind for lay in cfile.controller.network.layers}
+    return {} if used <= set(bounds) else {"boundary": "zero-flux"}
+
+
 def walk_on_chip(cfile, chip="ideal", *, chip_seed: int = 0, overrides=None,
                  seconds=None, boundary: str | None = None, clamp: bool = False,
-                 episode_seed: int | None = None) -> dict:
+                 episode_seed: int | None = None, dt: float | None = None, gif=None,
+                 fps: float = 10.0) -> dict:
     """Compile ``cfile`` (a ControllerFile or its path) for ``chip`` and walk it: a pure
     function of its arguments (picklable, for sweeps and executors). The result is
     run_episode's plus 'chip', 'chip_seed', 'chip_time_per_tick_s' and 'changes'."""
@@ -65,9 +129,9 @@ def walk_on_chip(cfile, chip="ideal", *, chip_seed: int = 0, overrides=None,
     backend = backends.get(chip, seed=chip_seed, overrides=overrides or None)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", CompileWarning)   # listed in 'changes'
-        c = compile_controller(cfile, backend, boundary=boundary, clamp=clamp)
+        c = compile_controller(cfile, backend, boundary=boundary, clamp=clamp, dt=dt)
     pc = ProgramController(c.program, from_controller_file(cfile), chip, chip_seed, overrides)
-    r = walk_program(pc, seconds=seconds, seed=episode_seed)
+    r = walk_program(pc, seconds=seconds, seed=episode_seed, gif=gif, fps=fps)
     r.update(chip=backend.name, chip_seed=int(chip_seed), changes=list(c.changes))
     return r
 
@@ -78,6 +142,7 @@ def run_program(args) -> int:
     if args.seconds is not None and not args.seconds > 0:
         raise InputError(f"--seconds must be > 0, got {args.seconds}")
     chip_seed = 0 if args.seed is None else args.seed
+    args.chip = args.chip or "ideal"
     pc = load_program(args.controller, args.chip, args.harness, chip_seed=chip_seed,
                       overrides=args.chip_set or None)
     r = walk_program(pc, seconds=args.seconds, seed=args.episode_seed, gif=args.gif,

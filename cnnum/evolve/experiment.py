@@ -22,12 +22,14 @@ from dataclasses import dataclass, field
 from ..errors import SettingsError, did_you_mean
 from ..robot.config import Simulation, record
 from ..robot.controller import Controller
-from ..robot.files import controller_from_data, controller_to_data
+from ..robot.files import controller_from_data, controller_to_data, parse_chip
 from ..yamlio import Located, load, loads
+from .evaluation import Conditions, parse_conditions
 from .ga import GAConfig
 
 OPTIMIZERS = ("ga", "cma")
-TOP_KEYS = {"version", "name", "seed", "simulation", "controller", "evolution"}
+TOP_KEYS = {"version", "name", "seed", "simulation", "controller", "evolution", "chip",
+            "evaluation"}
 EVO_KEYS = {"optimizer", "stages", "ga", "cma"}
 
 
@@ -56,21 +58,33 @@ class Experiment:
     ga: GAConfig = field(default_factory=GAConfig)
     cma: CMAConfig = field(default_factory=CMAConfig)
     file: str = "<string>"
+    chip: dict | None = None            # {name, overrides, compile}; None: ideal
+    evaluation: Conditions = field(default_factory=Conditions)
 
     def to_data(self) -> dict:
         from dataclasses import asdict
 
-        return {"version": 1, "name": self.name, "seed": self.seed,
-                "simulation": self.simulation.to_dict(),
-                "controller": controller_to_data(self.controller),
-                "evolution": {"optimizer": self.optimizer,
-                              "stages": [asdict(s) for s in self.stages],
-                              "ga": asdict(self.ga),
-                              "cma": {"sigma0": self.cma.sigma0, "popsize": self.cma.popsize}}}
+        out = {"version": 1, "name": self.name, "seed": self.seed,
+               "simulation": self.simulation.to_dict(),
+               "controller": controller_to_data(self.controller),
+               "evolution": {"optimizer": self.optimizer,
+                             "stages": [asdict(s) for s in self.stages],
+                             "ga": asdict(self.ga),
+                             "cma": {"sigma0": self.cma.sigma0, "popsize": self.cma.popsize}}}
+        if self.chip is not None:          # v1 experiments have neither section
+            out["chip"] = self.chip
+        if self.evaluation != Conditions():
+            out["evaluation"] = self.evaluation.to_dict()
+        return out
 
     def eval_settings(self, controller: Controller, evolve: str | None) -> dict:
         return {"simulation": self.simulation.to_dict(),
-                "controller": controller_to_data(controller), "evolve": evolve}
+                "controller": controller_to_data(controller), "evolve": evolve,
+                "chip": self.chip, "evaluation": self.evaluation.to_dict()}
+
+    @property
+    def chip_name(self) -> str:
+        return (self.chip or {}).get("name", "ideal")
 
 
 def parse(doc: Located) -> Experiment:
@@ -106,8 +120,26 @@ def parse(doc: Located) -> Experiment:
         raise doc.error(SettingsError, problem, "evolution", "ga")
     cma = record(CMAConfig, evo.get("cma"), doc, ("evolution", "cma"))
     stages = _stages(evo.get("stages"), doc, ctrl)
+    chip = parse_chip(data.get("chip"), doc)
+    _check_boundaries(ctrl, chip, doc)
+    evaluation = parse_conditions(data.get("evaluation"), doc)
     return Experiment(str(data.get("name", "experiment")), seed, sim, ctrl, opt, stages, ga,
-                      cma, doc.file)
+                      cma, doc.file, chip, evaluation)
+
+
+def _check_boundaries(ctrl, chip, doc) -> None:
+    """A chip without the controller's boundary would fail every evaluation: say so now."""
+    from .. import profiles
+
+    if chip is None or (chip.get("compile") or {}).get("boundary"):
+        return
+    have = profiles.load(chip["name"], chip.get("overrides")).resources.boundaries
+    used = {lay.template.boundary.kind for lay in ctrl.network.layers}
+    if have is not None and not used <= set(have):
+        missing = ", ".join(sorted(used - set(have)))
+        raise doc.error(SettingsError, f"chip {chip['name']} has no {missing} "
+                        f"boundary (it has {', '.join(have)}): add compile: {{boundary: "
+                        f"{have[-1]}}}", "chip")
 
 
 def _stages(spec, doc, ctrl) -> list:

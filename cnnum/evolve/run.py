@@ -19,9 +19,9 @@ import numpy as np
 
 from ..errors import CheckpointError
 from ..robot.controller import GENES, genes_of, with_genes
-from ..robot.episode import evaluate
 from ..robot.files import ControllerFile, controller_from_data, dump_yaml
 from . import checkpoint, ga
+from .evaluation import evaluate
 from .experiment import Experiment
 from .log import write_csv
 from .optimizers import CMAStage, cma_generations
@@ -46,6 +46,22 @@ def versions() -> dict:
         except PackageNotFoundError:  # pragma: no cover
             out[dist] = None
     return out
+
+
+def git_revision() -> str | None:
+    """The checkout's commit (with '+dirty' for local changes), for provenance; None
+    outside a git checkout."""
+    import subprocess
+
+    root = Path(__file__).resolve().parents[2]
+    try:
+        rev = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
+                             capture_output=True, text=True, timeout=5, check=True)
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "-uno"],
+                               capture_output=True, text=True, timeout=5, check=True)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return rev.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
 
 
 def stage_budget(exp: Experiment, s: int) -> int:
@@ -103,7 +119,7 @@ class Run:
 
     # ---- the state machine --------------------------------------------------------------
     def _fresh(self) -> dict:
-        return {"experiment": self.exp.to_data(), "versions": versions(),
+        return {"experiment": self.exp.to_data(), "versions": versions(), "git": git_revision(),
                 "optimizer": self.exp.optimizer, "stage": 0, "generation": -1,
                 "controller": self.exp.to_data()["controller"], "population": None,
                 "fitness": None, "rng": None, "cma": None,
@@ -236,9 +252,12 @@ class Run:
         prov = {"experiment": self.exp.name, "optimizer": self.exp.optimizer,
                 "stage": best["stage"], "evolve": best["evolve"],
                 "generation": best["generation"], "fitness": best["fitness"],
-                "evaluations": state["evaluations"], "versions": state["versions"]}
-        ControllerFile(ctrl, self.exp.simulation, self.exp.seed, prov).save(
-            self.dir / "best.yaml")
+                "evaluations": state["evaluations"], "chip": self.exp.chip_name,
+                "evaluation": self.exp.evaluation.to_dict(), "versions": state["versions"]}
+        if state.get("git"):
+            prov["git_revision"] = state["git"]
+        ControllerFile(ctrl, self.exp.simulation, self.exp.seed, prov,
+                       chip=self.exp.chip).save(self.dir / "best.yaml")
         write_csv(self.dir / "log.csv", state["history"])
         try:
             from .plot import fitness_plot

@@ -34,6 +34,13 @@ class Simulation:
     motor_max_velocity: float = 6.0    # rad/s, every joint, always passed explicitly
     position_gain: float = 0.3
     velocity_gain: float = 1.0
+    # "v1": PyBullet position control, whose maxVelocity is a soft cap (joints overshoot
+    # it); "v2": a velocity servo with the position loop in our code, speed commands clipped
+    # to motor_max_velocity and the joint speed clamped there (see world.Motors).
+    motors: str = "v1"
+    servo_gain: float = 40.0           # 1/s, v2: commanded speed = servo_gain * angle error
+    mass_factor: float = 1.0           # every link's mass and inertia times this
+    initial_yaw_deg: float = 0.0       # body heading at load time (fitness axis stays fixed)
     fitness_axis: str = "x"            # distance along this axis (signed) is the fitness
     flip_up_z: float = 0.2             # body up-vector z below this counts as flipped
     invalid_fitness: float = 0.0       # fitness given to a flipped / NaN run
@@ -54,7 +61,10 @@ _CHECKS = {
     "motor_force": lambda v: v > 0, "motor_max_velocity": lambda v: v > 0,
     "position_gain": lambda v: v > 0, "velocity_gain": lambda v: v >= 0,
     "fitness_axis": lambda v: v in ("x", "y", "-x", "-y"), "flip_up_z": lambda v: -1 <= v <= 1,
+    "motors": lambda v: v in MOTOR_MODELS, "servo_gain": lambda v: v > 0,
+    "mass_factor": lambda v: 0.1 <= v <= 10, "initial_yaw_deg": lambda v: -180 <= v <= 180,
 }
+MOTOR_MODELS = ("v1", "v2")
 
 
 def record(cls, data, doc: Located | None = None, path=()):

@@ -105,6 +105,11 @@ class Controller:
     params: dict = field(default_factory=dict)   # the kind's own parameters, for to_data
     initial_state: dict = field(default_factory=dict)  # layer -> cell values (row-major),
     #                                                    added to the seeded noise
+    # "discrete" (v1 files): the network is defined by its Euler map at euler_steps per
+    # tick. "continuous": the network is an ODE; each chip integrates it its own way
+    # (see integration()), and dt_tau, when set, is the ideal model's step.
+    time: str = "discrete"
+    dt_tau: float | None = None
 
     def x0(self, rng: np.random.Generator) -> np.ndarray:
         """Initial states (layers, cells): the explicit part plus seeded uniform noise."""
@@ -117,8 +122,37 @@ class Controller:
         return x
 
     def dt(self, control_hz: float) -> float:
-        """The Euler step in units of tau."""
+        """The Euler step in units of tau (discrete time: the step that defines it)."""
         return 1.0 / (control_hz * self.tau_s * self.euler_steps)
+
+    def tick_tau(self, control_hz: float) -> float:
+        """One control tick in units of tau."""
+        return 1.0 / (control_hz * self.tau_s)
+
+
+# The ideal model's default RK4 step for continuous-time controllers (tau). A numerical
+# choice, measured (tests/test_time_semantics.py): fed the same sensors for 20 s, the
+# CPG and random CNN controllers give joint targets within 1e-4 of a 16x finer step.
+# Walks themselves are chaotic (a 1e-7 change moves a single 20 s walk by up to 13 %),
+# so walk-level convergence is judged on means over episode seeds (README).
+IDEAL_DT = 0.0125
+
+
+def integration(ctrl: Controller, control_hz: float, chip_step: float | None = None,
+                dt: float | None = None) -> tuple[float, int]:
+    """(dt, steps per control tick) for a controller on a chip.
+
+    ``dt`` (a user's --dt) wins; otherwise a discrete-time controller keeps the Euler
+    step that defines it, and a continuous one takes the chip's step (``chip_step``:
+    castle12's h, an analog chip's sub-step) or the ideal model's (the controller's
+    ``dt_tau``, else IDEAL_DT). The step is shrunk to divide the tick evenly."""
+    tick = ctrl.tick_tau(control_hz)
+    if dt is None:
+        if ctrl.time == "discrete":
+            return ctrl.dt(control_hz), int(ctrl.euler_steps)
+        dt = chip_step if chip_step is not None else (ctrl.dt_tau or IDEAL_DT)
+    steps = max(1, int(np.ceil(tick / float(dt) - 1e-9)))
+    return tick / steps, steps
 
 
 def _kernel(v):
@@ -138,7 +172,8 @@ def template_to_genes(t: Template) -> np.ndarray:
 
 
 def cnn_controller(cnn1, cnn2, *, arrangement="torus-2x3", model="cy", tau_s=0.05,
-                   euler_steps=4, initial_state_noise=0.1, initial_state=None) -> Controller:
+                   euler_steps=4, initial_state_noise=0.1, initial_state=None,
+                   time="discrete", dt_tau=None) -> Controller:
     """The paper's controller from two 19-gene genomes."""
     arr = arrangement if isinstance(arrangement, Arrangement) else Arrangement.parse(arrangement)
     t1 = genes_to_template(cnn1, model, name="cnn1")
@@ -146,7 +181,8 @@ def cnn_controller(cnn1, cnn2, *, arrangement="torus-2x3", model="cy", tau_s=0.0
     net = Network([Layer("cnn1", t1), Layer("cnn2", t2, input="cnn1")])
     return Controller("cnn", net, arr, {"internal": ("cnn1", 1.0), "external": ("cnn2", 1.0)},
                       "cnn1", float(tau_s), int(euler_steps), float(initial_state_noise),
-                      {"model": model}, _check_state(initial_state, net, arr))
+                      {"model": model}, _check_state(initial_state, net, arr),
+                      _check_time(time), _check_dt_tau(dt_tau))
 
 
 TRIPODS = ({"FL", "MR", "BL"}, {"FR", "ML", "BR"})
@@ -163,7 +199,7 @@ def tripod_state(arr: Arrangement, value: float = 0.5) -> list:
 def cpg_controller(*, mu=0.5, s=1.0, i1=-0.3, i2=0.3, coupling=-0.1,
                    arrangement="tripod-ring-1x6", tau_s=0.04, euler_steps=2,
                    swing_gain=-1.0, lift_gain=1.0, initial_state_noise=0.1,
-                   initial_state=None) -> Controller:
+                   initial_state=None, time="discrete", dt_tau=None) -> Controller:
     """The reaction-diffusion CPG: per cell dx1 = -x1 + (1+mu) y1 - s y2 + i1 + c (y1 of the
     two ring neighbours), dx2 = -x2 + s y1 + (1+mu) y2 + i2. Layer 1 swings the internal
     joints, layer 2 (a quarter period apart) lifts the external ones. By default layer 1
@@ -186,7 +222,28 @@ def cpg_controller(*, mu=0.5, s=1.0, i1=-0.3, i2=0.3, coupling=-0.1,
     return Controller("cpg", net, arr, {"internal": ("cpg1", float(swing_gain)),
                                         "external": ("cpg2", float(lift_gain))},
                       None, float(tau_s), int(euler_steps), float(initial_state_noise), params,
-                      _check_state(initial_state, net, arr))
+                      _check_state(initial_state, net, arr), _check_time(time),
+                      _check_dt_tau(dt_tau))
+
+
+TIMES = ("discrete", "continuous")
+
+
+def _check_time(time) -> str:
+    if time not in TIMES:
+        raise ControllerError(f"time must be one of {', '.join(TIMES)}, got {time!r}"
+                              f"{did_you_mean(str(time), TIMES)}", field="time")
+    return time
+
+
+def _check_dt_tau(dt_tau):
+    if dt_tau is None:
+        return None
+    if isinstance(dt_tau, bool) or not isinstance(dt_tau, (int, float)) \
+            or not 0 < dt_tau <= 1 or not np.isfinite(dt_tau):
+        raise ControllerError(f"dt_tau must be a number in (0, 1] tau, got {dt_tau!r}",
+                              field="dt_tau")
+    return float(dt_tau)
 
 
 def _check_state(state, net: Network, arr: Arrangement) -> dict:
@@ -219,13 +276,14 @@ def with_genes(ctrl: Controller, which: str, genes) -> Controller:
                           model=ctrl.params.get("model", "cy"), tau_s=ctrl.tau_s,
                           euler_steps=ctrl.euler_steps,
                           initial_state_noise=ctrl.initial_state_noise,
-                          initial_state=ctrl.initial_state)
+                          initial_state=ctrl.initial_state, time=ctrl.time,
+                          dt_tau=ctrl.dt_tau)
 
 
 def genes_of(ctrl: Controller, which: str) -> np.ndarray:
     return template_to_genes(ctrl.network.layers[ctrl.network.index[which]].template)
 
 
-__all__ = ["ARRANGEMENTS", "Arrangement", "Controller", "GENES", "cnn_controller",
+__all__ = ["ARRANGEMENTS", "Arrangement", "Controller", "GENES", "IDEAL_DT", "cnn_controller",
            "cpg_controller", "genes_of", "genes_to_template", "template_to_genes",
-           "with_genes"]
+           "integration", "with_genes"]

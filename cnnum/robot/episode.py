@@ -1,4 +1,9 @@
-"""One walk: a fresh world, the controller in closed loop, the distance along an axis.
+"""The closed loop: a fresh world, a brain, the physics loop, the distance along an axis.
+
+One physics loop (:func:`walk`) serves every brain. A brain is anything with the
+:class:`Brain` protocol (sensors in, motor targets out): the controller's network on the
+float fast path (:class:`DirectBrain`), the open-loop anchor gait, a compiled CNN-UM
+program on a chip (:mod:`cnnum.compile.brain`), a controller in a chip's network slot.
 
 ``evaluate(genome, settings, seed)`` is the pure, picklable function optimisers and
 executors use: it depends only on its arguments (PyBullet in a fresh world is
@@ -12,28 +17,49 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from .config import Simulation
-from .controller import Controller
+from .controller import Controller, integration
 from .files import controller_from_data
 from .tinycnn import TinySimulator
-from .world import Motors, axis_distance, build, physics_record, pose, step
+from .world import Motors, axis_distance, build, physics_record, pose
 
 
-class Brain:
-    """A controller's network on the fast path, wired to a robot's sensors and motors."""
+class Brain(Protocol):
+    """What the physics loop needs of a controller, wherever it runs."""
 
-    def __init__(self, ctrl: Controller, control_hz: float, seed: int):
+    #: whether tick() reads the normalised internal-joint angles (else it gets None)
+    needs_sensors: bool
+
+    def tick(self, sensors: np.ndarray | None) -> np.ndarray:
+        """One control tick: normalised internal angles (LEGS order) in, 12 normalised
+        joint targets (internal then external, LEGS order) out."""
+
+
+class DirectBrain:
+    """A controller's network on the float64 fast path (no chip), wired to a robot.
+
+    Discrete-time controllers step their defining Euler map; continuous-time ones are
+    integrated at ``dt`` (default: the controller's dt_tau or IDEAL_DT), see
+    :func:`cnnum.robot.controller.integration`."""
+
+    chip_time = 0.0
+
+    def __init__(self, ctrl: Controller, control_hz: float, seed: int,
+                 dt: float | None = None):
         self.ctrl = ctrl
         self.sim = TinySimulator(ctrl.network, ctrl.arrangement.shape)
         self.sim.set_states(ctrl.x0(np.random.default_rng(seed)))
         self.cells = ctrl.arrangement.index          # leg -> flat cell
-        self.dt = ctrl.dt(control_hz)
-        self.steps = ctrl.euler_steps
+        self.dt, self.steps = integration(ctrl, control_hz, dt=dt)
+        # The ideal model is the continuous-time reference: RK4, converged at its step.
+        self.method = "euler" if ctrl.time == "discrete" else "rk4"
         idx = ctrl.network.index
         self.sensor = None if ctrl.sensor_layer is None else idx[ctrl.sensor_layer]
+        self.needs_sensors = self.sensor is not None
         (li, gi), (le, ge) = ctrl.drive["internal"], ctrl.drive["external"]
         self.out_layers = np.array([idx[li], idx[le]], np.int64)
         self.gains = np.array([gi, ge], float)
@@ -41,18 +67,17 @@ class Brain:
         self._out = np.zeros(2 * len(self.cells))
 
     def tick(self, sensors: np.ndarray | None) -> np.ndarray:
-        """One control tick: normalised internal angles (LEGS order) in, 12 normalised
-        joint targets (internal then external, LEGS order) out."""
         s = self._none if sensors is None else np.asarray(sensors, float)
         return self.sim.tick(s, -1 if self.sensor is None else self.sensor, self.cells,
                              self.out_layers, self.gains, self.dt, self.steps,
-                             self._out).copy()
+                             self._out, self.method).copy()
 
 
 class OpenLoopBrain:
-    """The open-loop anchor gait behind the Brain interface (no sensors, no network)."""
+    """The open-loop anchor gait behind the Brain protocol (no sensors, no network)."""
 
-    sensor = None
+    needs_sensors = False
+    chip_time = 0.0
 
     def __init__(self, gait, control_hz: float, internal_range, external_range):
         self.gait = gait
@@ -69,14 +94,14 @@ class OpenLoopBrain:
         return 2.0 * (a - self.lo) / self.span - 1.0
 
 
-def make_brain(ctrl, control_hz: float, seed: int, robot):
-    # Hook (issue 6): an object that builds its own brain, e.g. a compiled CNN-UM program
-    # (cnnum.compile.brain.ProgramController). Controllers from YAML files have none.
+def make_brain(ctrl, control_hz: float, seed: int, robot, dt: float | None = None):
+    # An object that builds its own brain (a compiled CNN-UM program,
+    # cnnum.compile.brain.ProgramController) says so with make_brain.
     if hasattr(ctrl, "make_brain"):
         return ctrl.make_brain(control_hz, seed, robot)
     if getattr(ctrl, "kind", None) == "openloop":
         return OpenLoopBrain(ctrl, control_hz, robot.internal_range, robot.external_range)
-    return Brain(ctrl, control_hz, seed)
+    return DirectBrain(ctrl, control_hz, seed, dt)
 
 
 @dataclass
@@ -89,33 +114,41 @@ class Trace:
     position: list
 
 
-def run_episode(ctrl: Controller, sim: Simulation, seed: int = 0, *, seconds=None,
+def run_episode(ctrl, sim: Simulation, seed: int = 0, *, seconds=None, dt=None,
                 frame_every: int = 0, camera=None, trace: Trace | None = None) -> dict:
-    """Walk for ``seconds`` (default ``sim.seconds``) after settling; returns the result."""
+    """Walk ``ctrl`` (a Controller, OpenLoop or ProgramController) for ``seconds``
+    (default ``sim.seconds``) after settling; returns the result."""
+    return walk(lambda robot: make_brain(ctrl, sim.control_hz, seed, robot, dt), sim,
+                seed, seconds=seconds, frame_every=frame_every, camera=camera, trace=trace)
+
+
+def walk(brain_for, sim: Simulation, seed: int = 0, *, seconds=None, frame_every: int = 0,
+         camera=None, trace: Trace | None = None) -> dict:
+    """The physics loop: a fresh world, the neutral pose held for ``settle_s``, then the
+    brain made by ``brain_for(robot)`` in closed loop for ``seconds``."""
     t0 = time.perf_counter()
     seconds = sim.seconds if seconds is None else float(seconds)
     robot = build(sim)
     motors = Motors(robot, sim)
-    neutral = motors.to_angles(np.zeros(12))
-    motors.command(neutral)
-    step(robot, int(round(sim.settle_s * sim.physics_hz)))
+    motors.command(motors.to_angles(np.zeros(12)))
+    motors.step(int(round(sim.settle_s * sim.physics_hz)))
     start, up = pose(robot)
-    brain = make_brain(ctrl, sim.control_hz, seed, robot)
+    brain = brain_for(robot)
+    motors.record = True                # joint speeds of the measured walk only
     ticks = int(round(seconds * sim.control_hz))
     reason = ""
     frames = []
     pos = start
     for k in range(ticks):
-        sensors = motors.normalised_internal() if brain.sensor is not None else None
-        norm = brain.tick(sensors)
-        angles = motors.to_angles(norm)
+        sensors = motors.normalised_internal() if brain.needs_sensors else None
+        angles = motors.to_angles(brain.tick(sensors))
         if trace is not None:
             trace.t.append(k / sim.control_hz)
             trace.sensors.append(None if sensors is None else sensors.tolist())
             trace.targets.append(angles.tolist())
             trace.position.append(list(pos))
         motors.command(angles)
-        step(robot, sim.control_every)
+        motors.step(sim.control_every)
         pos, up = pose(robot)
         if not all(math.isfinite(v) for v in pos) or not math.isfinite(up):
             reason = f"NaN in the simulation at t={(k + 1) / sim.control_hz:.3f} s"
@@ -136,9 +169,13 @@ def run_episode(ctrl: Controller, sim: Simulation, seed: int = 0, *, seconds=Non
         "start": [float(v) for v in start],
         "end": [float(v) for v in pos] if valid else None,
         "seed": int(seed),
+        **motors.speed_report(),
+        "chip_time_s": float(getattr(brain, "chip_time", 0.0)),
         "physics": physics_record(sim),
         "wall_s": time.perf_counter() - t0,
     }
+    if getattr(brain, "dt", None) is not None:
+        result["dt_tau"] = float(brain.dt)
     if frames:
         result["frames"] = frames
     return result

@@ -26,12 +26,14 @@ from .controller import Arrangement, Controller, cnn_controller, cpg_controller,
 
 KINDS = ("cnn", "cpg", "openloop")
 _CNN_KEYS = {"kind", "arrangement", "model", "tau_s", "euler_steps", "initial_state_noise",
-             "initial_state", "cnn1", "cnn2"}
+             "initial_state", "cnn1", "cnn2", "time", "dt_tau"}
 _CPG_KEYS = {"kind", "arrangement", "tau_s", "euler_steps", "initial_state_noise",
-             "initial_state", "mu", "s", "i1", "i2", "coupling", "swing_gain", "lift_gain"}
+             "initial_state", "mu", "s", "i1", "i2", "coupling", "swing_gain", "lift_gain",
+             "time", "dt_tau"}
 _NUMBERS = {"tau_s", "initial_state_noise", "mu", "s", "i1", "i2", "coupling", "swing_gain",
             "lift_gain"}
-FILE_KEYS = {"version", "seed", "simulation", "controller", "provenance"}
+FILE_KEYS = {"version", "seed", "simulation", "controller", "provenance", "chip"}
+CHIP_KEYS = {"name", "overrides", "compile"}
 
 
 def controller_to_data(ctrl: Controller) -> dict:
@@ -51,6 +53,11 @@ def controller_to_data(ctrl: Controller) -> dict:
         out.update({k: float(v) for k, v in ctrl.params.items()})
     if ctrl.initial_state:
         out["initial_state"] = {k: list(v) for k, v in ctrl.initial_state.items()}
+    if ctrl.time != "discrete":          # v1 files have neither key
+        out["time"] = ctrl.time
+        out.pop("euler_steps")
+        if ctrl.dt_tau is not None:
+            out["dt_tau"] = ctrl.dt_tau
     return out
 
 
@@ -91,8 +98,15 @@ def controller_from_data(data, doc: Located | None = None, path=("controller",))
                                   or isinstance(data["euler_steps"], bool)
                                   or data["euler_steps"] < 1):
         raise _err(doc, path + ("euler_steps",), "must be an integer >= 1")
-    if data.get("tau_s", 1.0) <= 0:
-        raise _err(doc, path + ("tau_s",), "must be > 0")
+    if not data.get("tau_s", 1.0) > 0 or not np.isfinite(data.get("tau_s", 1.0)):
+        raise _err(doc, path + ("tau_s",), "must be a finite number > 0")
+    for key in ("initial_state_noise", "mu", "s", "i1", "i2", "coupling", "swing_gain",
+                "lift_gain"):
+        if key in data and not np.isfinite(data[key]):
+            raise _err(doc, path + (key,), f"must be a finite number, got {data[key]!r}")
+    if data.get("time", "discrete") == "continuous" and "euler_steps" in data:
+        raise _err(doc, path + ("euler_steps",), "a continuous-time controller has no Euler "
+                   "steps: each chip integrates it (set dt_tau for the ideal model's step)")
     kw = {k: v for k, v in data.items() if k not in ("kind", "cnn1", "cnn2", "arrangement")}
     try:
         arr = Arrangement.parse(data.get("arrangement", "torus-2x3" if kind == "cnn"
@@ -108,7 +122,8 @@ def controller_from_data(data, doc: Located | None = None, path=("controller",))
     except (TemplateError, ControllerError) as exc:
         if exc.file:                       # already located (an error of ours above)
             raise
-        where = path + (exc.field,) if exc.field in ("arrangement", "initial_state") else path
+        where = path + (exc.field,) if exc.field in ("arrangement", "initial_state", "time",
+                                                      "dt_tau") else path
         raise _err(doc, where, exc.message) from None
 
 
@@ -143,16 +158,20 @@ class ControllerFile:
     """A loaded controller file."""
 
     def __init__(self, controller: Controller, simulation: Simulation, seed: int = 0,
-                 provenance: dict | None = None):
+                 provenance: dict | None = None, chip: dict | None = None):
         self.controller = controller
         self.simulation = simulation
         self.seed = int(seed)
         self.provenance = provenance or {}
+        self.chip = chip          # the chip it was evolved for ({name, overrides, compile})
 
     def to_data(self) -> dict:
-        return {"version": 1, "seed": self.seed, "simulation": self.simulation.to_dict(),
-                "controller": controller_to_data(self.controller),
-                "provenance": self.provenance}
+        out = {"version": 1, "seed": self.seed, "simulation": self.simulation.to_dict(),
+               "controller": controller_to_data(self.controller)}
+        if self.chip is not None:
+            out["chip"] = self.chip
+        out["provenance"] = self.provenance
+        return out
 
     def save(self, path) -> None:
         Path(path).write_text(dump_yaml(self.to_data()), encoding="utf-8")
@@ -185,7 +204,10 @@ def parse_controller_file(doc: Located) -> ControllerFile:
         raise doc.error(SettingsError, f"must be an integer, got {seed!r}", "seed")
     sim = record(Simulation, data.get("simulation"), doc, ("simulation",))
     ctrl = controller_from_data(data["controller"], doc)
-    return ControllerFile(ctrl, sim, seed, data.get("provenance") or {})
+    chip = None
+    if data.get("chip") is not None:
+        chip = parse_chip(data["chip"], doc)
+    return ControllerFile(ctrl, sim, seed, data.get("provenance") or {}, chip)
 
 
 def load_controller_file(path) -> ControllerFile:
@@ -194,3 +216,60 @@ def load_controller_file(path) -> ControllerFile:
 
 def loads_controller_file(text: str, file="<string>") -> ControllerFile:
     return parse_controller_file(loads(text, file, SettingsError))
+
+
+def parse_chip(spec, doc, path=("chip",)) -> dict | None:
+    """``chip: NAME`` or ``{name: NAME, overrides: {section.key: value}, compile:
+    {boundary: ..., clamp: ...}}``: the chip every candidate runs on."""
+    if spec is None:
+        return None
+    if isinstance(spec, str):
+        spec = {"name": spec}
+    if not isinstance(spec, dict) or "name" not in spec:
+        raise doc.error(SettingsError, "a chip is a name or {name, overrides, compile}", *path)
+    for key in spec:
+        if key not in CHIP_KEYS:
+            raise doc.error(SettingsError, f"unknown key{did_you_mean(str(key), CHIP_KEYS)}",
+                            *path, key)
+    return check_chip(spec, lambda msg, *where: doc.error(SettingsError, msg, *path, *where))
+
+
+def check_chip(spec: dict, error) -> dict:
+    """Normalise a chip spec; ``error(message, *where)`` builds the located error."""
+    from .. import profiles
+    from ..errors import CnnumError
+
+    name = spec["name"]
+    if not isinstance(name, str):
+        raise error(f"must be a chip name, got {name!r}", "name")
+    overrides = spec.get("overrides") or {}
+    if not isinstance(overrides, dict):
+        raise error("must be a mapping of section.key: value", "overrides")
+    try:
+        profile = profiles.load(name, overrides or None)
+    except CnnumError as exc:
+        raise error(exc.message, "name" if not overrides else "overrides") from None
+    comp = spec.get("compile") or {}
+    if not isinstance(comp, dict) or set(comp) - {"boundary", "clamp"}:
+        raise error("must be {boundary: ..., clamp: true|false} (options of cnnum compile)",
+                    "compile")
+    # The values too, here: a bad one would otherwise pass and fail every evaluation.
+    if "clamp" in comp and not isinstance(comp["clamp"], bool):
+        raise error(f"must be true or false, got {comp['clamp']!r}", "compile", "clamp")
+    if comp.get("boundary") is not None:
+        from ..boundary import Boundary
+
+        try:
+            kind = Boundary.parse(comp["boundary"]).kind
+        except CnnumError as exc:
+            raise error(exc.message, "compile", "boundary") from None
+        allowed = profile.resources.boundaries
+        if kind not in allowed:
+            raise error(f"chip {name} has no {kind} boundary (supported: "
+                        f"{', '.join(allowed)})", "compile", "boundary")
+    out = {"name": name}
+    if overrides:
+        out["overrides"] = dict(overrides)
+    if comp:
+        out["compile"] = dict(comp)
+    return out

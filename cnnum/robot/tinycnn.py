@@ -66,8 +66,64 @@ def _advance(x, g, K, dst, src, tables, fills, fsr, dt, nsteps):
 
 
 @jit()
+def _derivative(x, g, K, dst, src, tables, fills, k):
+    """k = dx/dt = -x + g + sum of the feedback terms on y = clip(x, -1, 1)."""
+    n_layers, n_cells = x.shape
+    for q in range(n_layers):
+        for c in range(n_cells):
+            k[q, c] = g[q, c] - x[q, c]
+    for t in range(K.shape[0]):
+        q = dst[t]
+        p = src[t]
+        table = tables[q]
+        for n in range(K.shape[1]):
+            w = K[t, n]
+            if w != 0.0:
+                for c in range(n_cells):
+                    idx = table[c, n]
+                    if idx < 0:
+                        k[q, c] += w * fills[q]
+                    else:
+                        v = x[p, idx]
+                        k[q, c] += w * (1.0 if v > 1.0 else (-1.0 if v < -1.0 else v))
+
+
+@jit()
+def _advance_rk4(x, g, K, dst, src, tables, fills, fsr, dt, nsteps):
+    """``nsteps`` classical RK4 steps of dt (FSR layers clipped after each whole step, as
+    cnnum.network does): the ideal model's continuous-time integrator."""
+    k1 = np.empty_like(x)
+    k2 = np.empty_like(x)
+    k3 = np.empty_like(x)
+    k4 = np.empty_like(x)
+    xs = np.empty_like(x)
+    n_layers, n_cells = x.shape
+    for _ in range(nsteps):
+        _derivative(x, g, K, dst, src, tables, fills, k1)
+        for q in range(n_layers):
+            for c in range(n_cells):
+                xs[q, c] = x[q, c] + 0.5 * dt * k1[q, c]
+        _derivative(xs, g, K, dst, src, tables, fills, k2)
+        for q in range(n_layers):
+            for c in range(n_cells):
+                xs[q, c] = x[q, c] + 0.5 * dt * k2[q, c]
+        _derivative(xs, g, K, dst, src, tables, fills, k3)
+        for q in range(n_layers):
+            for c in range(n_cells):
+                xs[q, c] = x[q, c] + dt * k3[q, c]
+        _derivative(xs, g, K, dst, src, tables, fills, k4)
+        for q in range(n_layers):
+            for c in range(n_cells):
+                v = x[q, c] + dt / 6.0 * (k1[q, c] + 2.0 * k2[q, c] + 2.0 * k3[q, c]
+                                          + k4[q, c])
+                if fsr[q]:
+                    v = 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
+                x[q, c] = v
+
+
+@jit()
 def _tick(x, u, g, bias, Kc, cdst, csrc, K, dst, src, tables, fills, fsr, dt, nsteps,
-          sensors, sensor_layer, cells, out_layers, gains, out):
+          sensors, sensor_layer, cells, out_layers, gains, out, rk4):
     """One control tick in one call: scatter the sensors into the sensor layer's input,
     fold the input terms into g, advance, gather the driven layers' outputs (x gains)."""
     n_layers, n_cells = x.shape
@@ -89,7 +145,10 @@ def _tick(x, u, g, bias, Kc, cdst, csrc, K, dst, src, tables, fills, fsr, dt, ns
                     idx = table[c, n]
                     acc += w * (fills[s] if idx < 0 else u[s, idx])
             g[d, c] += acc
-    _advance(x, g, K, dst, src, tables, fills, fsr, dt, nsteps)
+    if rk4:
+        _advance_rk4(x, g, K, dst, src, tables, fills, fsr, dt, nsteps)
+    else:
+        _advance(x, g, K, dst, src, tables, fills, fsr, dt, nsteps)
     m = cells.size
     for k in range(out_layers.size):
         q = out_layers[k]
@@ -163,17 +222,19 @@ class TinySimulator:
         for q in np.flatnonzero(self.fsr):
             np.clip(self.x[q], -1.0, 1.0, out=self.x[q])
 
-    def advance(self, steps: int, dt: float) -> None:
-        _advance(self.x, self.g, self.K, self.dst, self.src, self.tables, self.fills,
-                 self.fsr, float(dt), int(steps))
+    def advance(self, steps: int, dt: float, method: str = "euler") -> None:
+        step = _advance_rk4 if method == "rk4" else _advance
+        step(self.x, self.g, self.K, self.dst, self.src, self.tables, self.fills,
+             self.fsr, float(dt), int(steps))
 
     def tick(self, sensors, sensor_layer: int, cells, out_layers, gains, dt: float,
-             steps: int, out: np.ndarray) -> np.ndarray:
+             steps: int, out: np.ndarray, method: str = "euler") -> np.ndarray:
         """``set_input`` (sensors scattered to ``cells``; ``sensor_layer`` -1 for none),
-        ``advance`` and the gathered outputs in one compiled call (the control loop's)."""
+        ``advance`` (Euler or RK4) and the gathered outputs in one compiled call (the
+        control loop's)."""
         _tick(self.x, self.u, self.g, self.bias, self._Kc, self._cdst, self._csrc, self.K,
               self.dst, self.src, self.tables, self.fills, self.fsr, float(dt), int(steps),
-              sensors, int(sensor_layer), cells, out_layers, gains, out)
+              sensors, int(sensor_layer), cells, out_layers, gains, out, method == "rk4")
         return out
 
     def outputs(self) -> np.ndarray:

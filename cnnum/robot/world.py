@@ -134,7 +134,9 @@ def build(sim: Simulation) -> Robot:
     ground = p.createMultiBody(0, plane, physicsClientId=cid)
     p.changeDynamics(ground, -1, lateralFriction=sim.ground_friction,
                      restitution=sim.restitution, physicsClientId=cid)
+    yaw = math.radians(sim.initial_yaw_deg)
     body = p.loadURDF(str(urdf_path(sim.robot)), [0, 0, sim.spawn_height],
+                      p.getQuaternionFromEuler([0.0, 0.0, yaw]),
                       flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid)
     names = {p.getJointInfo(body, j, physicsClientId=cid)[1].decode(): j
              for j in range(p.getNumJoints(body, physicsClientId=cid))}
@@ -147,6 +149,14 @@ def build(sim: Simulation) -> Robot:
     for link in range(-1, len(names)):
         p.changeDynamics(body, link, lateralFriction=sim.foot_friction,
                          restitution=sim.restitution, physicsClientId=cid)
+        if sim.mass_factor != 1.0:      # a heavier or lighter build of the same robot
+            info = p.getDynamicsInfo(body, link, physicsClientId=cid)
+            p.changeDynamics(body, link, mass=info[0] * sim.mass_factor,
+                             localInertiaDiagonal=[v * sim.mass_factor for v in info[2]],
+                             physicsClientId=cid)
+        if sim.motors == "v2":          # the gearbox's hard limit, also under external load
+            p.changeDynamics(body, link, maxJointVelocity=sim.motor_max_velocity,
+                             physicsClientId=cid)
     info_i = p.getJointInfo(body, internal[0], physicsClientId=cid)
     info_e = p.getJointInfo(body, external[0], physicsClientId=cid)
     robot = Robot(body, cid, internal, external, (info_i[8], info_i[9]), (info_e[8], info_e[9]))
@@ -158,24 +168,43 @@ def build(sim: Simulation) -> Robot:
 
 
 class Motors:
-    """Position targets for the 12 joints, always with explicit force and maxVelocity."""
+    """The 12 joint motors: targets in, physics stepped, joint speeds recorded.
+
+    ``v1`` (the published robot's): PyBullet position control with explicit force and
+    maxVelocity. PyBullet treats maxVelocity as a soft cap, so joints overshoot it (a
+    third of the v1 gait's steps ran above 6 rad/s).
+    ``v2``: a velocity servo. Our position loop runs every physics step, commanding
+    speed = servo_gain * (target - angle) clipped to +-motor_max_velocity, which the
+    motor tracks with at most motor_force; the joint speed is also clamped there
+    (``maxJointVelocity``), so no load can drive a joint faster than its limit.
+    Every physics step the 12 joint speeds are recorded (``speeds``) for the walk's
+    p99/max report.
+    """
 
     def __init__(self, robot: Robot, sim: Simulation):
         self.robot = robot
+        self.sim = sim
         self.forces = [sim.motor_force] * 12
         self.kp = [sim.position_gain] * 12
         self.kd = [sim.velocity_gain] * 12
         self.vmax = sim.motor_max_velocity
+        self.servo = sim.motors == "v2"
         lo_i, hi_i = robot.internal_range
         lo_e, hi_e = robot.external_range
         self.lo = np.array([lo_i] * 6 + [lo_e] * 6)
         self.span = np.array([hi_i - lo_i] * 6 + [hi_e - lo_e] * 6)
+        self.targets = self.lo + 0.5 * self.span
+        self.speeds: list[float] = []     # |joint speed| peak of each physics step
+        self.record = False
 
     def to_angles(self, norm: np.ndarray) -> np.ndarray:
         """[-1, 1] -> each joint's range, linearly (internal 6 first, then external 6)."""
         return self.lo + (np.clip(norm, -1.0, 1.0) + 1.0) * 0.5 * self.span
 
     def command(self, angles) -> None:
+        self.targets = np.asarray(angles, float)
+        if self.servo:
+            return                        # the loop runs in step()
         r = self.robot
         targets = [float(a) for a in angles]
         # setJointMotorControlArray has no maxVelocity; setJointMotorControl2 does.
@@ -184,6 +213,32 @@ class Motors:
                                     force=self.forces[0], maxVelocity=self.vmax,
                                     positionGain=self.kp[0], velocityGain=self.kd[0],
                                     physicsClientId=r.cid)
+
+    def step(self, n: int) -> None:
+        """``n`` physics steps under the current targets."""
+        r = self.robot
+        for _ in range(n):
+            if self.servo or self.record:
+                states = p.getJointStates(r.body, r.joints, physicsClientId=r.cid)
+            if self.servo:
+                q = np.fromiter((s[0] for s in states), float, 12)
+                v = np.clip(self.sim.servo_gain * (self.targets - q), -self.vmax, self.vmax)
+                p.setJointMotorControlArray(r.body, r.joints, p.VELOCITY_CONTROL,
+                                            targetVelocities=v.tolist(), forces=self.forces,
+                                            physicsClientId=r.cid)
+            if self.record:          # the speeds the last step left (one read serves both)
+                self.speeds.append(max(abs(s[1]) for s in states))
+            p.stepSimulation(physicsClientId=r.cid)
+
+    def speed_report(self) -> dict:
+        """99th percentile and maximum of the joints' speed over the recorded steps (rad/s):
+        the p99 of each step's fastest joint, so a third of steps over the limit shows."""
+        if not self.speeds:
+            return {"joint_speed_p99": None, "joint_speed_max": None,
+                    "joint_speed_limit": self.vmax}
+        v = np.asarray(self.speeds)
+        return {"joint_speed_p99": float(np.percentile(v, 99)),
+                "joint_speed_max": float(v.max()), "joint_speed_limit": float(self.vmax)}
 
     def internal_angles(self) -> np.ndarray:
         states = p.getJointStates(self.robot.body, self.robot.internal,

@@ -10,7 +10,6 @@ by the backend's ``io_in``. :func:`record_walk` drives it in closed loop on the 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -89,33 +88,31 @@ def record_random(brain: SlotBrain, ticks: int, seed: int = 0) -> Vectors:
 
 
 def record_walk(ctrl, sim, backend, seed: int = 0, seconds: float | None = None) -> Vectors:
-    """A closed-loop walk with the fixed-point brain (the loop of ``run_episode``)."""
-    from ...robot.world import Motors, axis_distance, build, pose, step
+    """A closed-loop walk with the fixed-point brain (the one physics loop,
+    :func:`cnnum.robot.episode.walk`), every tick's codes recorded."""
+    from ...robot.episode import walk
 
-    seconds = sim.seconds if seconds is None else float(seconds)
-    robot = build(sim)
-    motors = Motors(robot, sim)
-    motors.command(motors.to_angles(np.zeros(12)))
-    step(robot, int(round(sim.settle_s * sim.physics_hz)))
-    start, _ = pose(robot)
-    brain = SlotBrain(ctrl, backend, sim.control_hz, seed)
     vec = Vectors()
-    pos = start
-    for k in range(int(round(seconds * sim.control_hz))):
-        sensors = motors.normalised_internal() if brain.sensor is not None else np.zeros(6)
-        s = brain.sensor_codes(sensors)
-        a = brain.tick_codes(s)
-        vec.sensors.append([int(v) for v in s])
-        vec.actuators.append([int(v) for v in a])
-        motors.command(motors.to_angles(brain.gains * fx.from_state(a, brain.fmt)))
-        step(robot, sim.control_every)
-        pos, up = pose(robot)
-        if not all(math.isfinite(v) for v in pos) or not math.isfinite(up) \
-                or up < sim.flip_up_z:
-            vec.reason = f"stopped at t={(k + 1) / sim.control_hz:.3f} s (flipped or NaN)"
-            break
-    if not vec.reason:
-        vec.distance = float(axis_distance(start, pos, sim.fitness_axis))
+
+    class Recording:
+        def __init__(self, brain):
+            self.brain = brain
+            self.needs_sensors = brain.sensor is not None
+
+        def tick(self, sensors):
+            b = self.brain
+            s = b.sensor_codes(np.zeros(6) if sensors is None else sensors)
+            a = b.tick_codes(s)
+            vec.sensors.append([int(v) for v in s])
+            vec.actuators.append([int(v) for v in a])
+            return b.gains * fx.from_state(a, b.fmt)
+
+    r = walk(lambda robot: Recording(SlotBrain(ctrl, backend, sim.control_hz, seed)), sim,
+             seed, seconds=seconds)
+    if r["valid"]:
+        vec.distance = float(r["distance"])
+    else:
+        vec.reason = f"stopped: {r['reason']}"
     return vec
 
 

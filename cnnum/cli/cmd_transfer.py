@@ -1,0 +1,73 @@
+"""cnnum transfer -o OUT [--controllers A B ...] [--instances N] [--episodes M] [--workers N]"""
+
+from __future__ import annotations
+
+import sys
+
+
+def register(sub) -> None:
+    p = sub.add_parser("transfer", help="the reality-gap matrix: every controller on every "
+                       "chip", description="Walk every controller on every chip model "
+                       "(ideal, castle12 default and 8-bit, ace16k default and 2x mismatch) "
+                       "on unseen chip instances and episode seeds. Writes OUT/walks.csv "
+                       "(one row per walk), OUT/matrix.csv (mean, std, min, invalid per "
+                       "cell) and OUT/matrix.png (a heatmap); prints the matrix.")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="results folder")
+    p.add_argument("--controllers", nargs="+", metavar="C", default=None,
+                   help="controller files or bundled names (default: the controllers "
+                   "bundled per chip and the CPG)")
+    p.add_argument("--instances", type=int, default=3,
+                   help="unseen chip instances per analog cell (default 3)")
+    p.add_argument("--episodes", type=int, default=2,
+                   help="unseen episode seeds per chip instance (default 2)")
+    p.add_argument("--seconds", type=float, default=None, help="walk length (default 20)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="local worker processes (default: all cores; 1 = in-process)")
+    p.add_argument("--scheduler", metavar="ADDR", default=None, help="a Dask scheduler")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    import math
+
+    from .. import transfer
+    from ..errors import InputError
+    from ..fileio import check_output_folder
+    from ..parallel import make_executor
+    from ..robot import load_controller_file
+
+    for name in ("instances", "episodes"):
+        if getattr(args, name) < 1:
+            raise InputError(f"must be at least 1, got {getattr(args, name)}",
+                             field=f"--{name}")
+    if args.seconds is not None and not (math.isfinite(args.seconds) and args.seconds > 0):
+        raise InputError(f"must be a finite number > 0, got {args.seconds}",
+                         field="--seconds")
+    out = check_output_folder(args.output, "-o")
+    controllers = args.controllers or list(transfer.DEFAULT_CONTROLLERS)
+    for c in controllers:                      # every file checked before any walk
+        path = transfer.controller_path(c)
+        if not path.is_file():
+            raise InputError(f"no controller file {path}", field="--controllers")
+        load_controller_file(path)
+    columns = transfer.default_columns()
+    executor = make_executor(args.workers, args.scheduler)
+    try:
+        from tqdm import tqdm
+
+        n = sum(transfer.instances_for(col, args.instances) * args.episodes
+                for col in columns) * len(controllers)
+        with tqdm(total=n, unit="walk", disable=not sys.stderr.isatty()) as bar:
+            rows = transfer.run_matrix(controllers, columns, instances=args.instances,
+                                       episodes=args.episodes, seconds=args.seconds,
+                                       executor=executor, done=bar.update)
+    finally:
+        executor.close()
+    summary = transfer.summarise(rows, controllers, columns)
+    out.mkdir(parents=True, exist_ok=True)
+    transfer.write_csv(out / "walks.csv", rows)
+    transfer.write_csv(out / "matrix.csv", summary)
+    transfer.heatmap(summary, columns, out / "matrix.png", args.seconds or 20.0)
+    print(transfer.table(summary, columns))
+    print(f"wrote {out}/walks.csv, matrix.csv, matrix.png")
+    return 0

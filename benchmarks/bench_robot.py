@@ -1,12 +1,16 @@
 """Speed of one 20 s hexapod evaluation at 240 Hz physics, and the controller's share.
 
-    .venv/bin/python benchmarks/bench_robot.py [--repeat 5] [--controller FILE]
+    .venv/bin/python benchmarks/bench_robot.py [--repeat 5] [--controller FILE] [--chip C]
 
 Measures in the same process, interleaved: (1) bare physics, a fresh world, settling and
-the same number of stepSimulation calls with fixed motor targets; (2) a full evaluation
-with the controller in the loop (sensors, the CNN fast path, 12 motor commands per tick).
-Targets (issue 5): (2) <= 0.6 s wall on one core, (2)/(1) - 1 <= 15 %.
-Also times the tiny-network fast path against cnnum.network per control tick.
+the same number of physics steps with fixed motor targets (the motors' own loop
+included: v2 motors run their servo loop every physics step); (2) the same walk's
+recorded targets replayed (same physics, no sensors, no controller); (3) a full
+evaluation with the controller in the loop on ``--chip`` (default: the chip the
+controller was evolved for): sensors, the network (ideal: the RK4 fast path; other
+chips: the compiled CNN-UM program on the machine), 12 motor commands per tick.
+Targets: (3) <= 0.6 s on ideal, <= 1.0 s on ace16k, on one core; the controller's share
+(3)/(2) - 1 under 15 %. Also times the tiny-network fast path against cnnum.network.
 """
 
 from __future__ import annotations
@@ -25,7 +29,7 @@ from cnnum import data  # noqa: E402
 from cnnum.robot import Simulation, load_controller_file, run_episode  # noqa: E402
 from cnnum.robot.episode import DirectBrain as Brain  # noqa: E402
 from cnnum.robot.episode import Trace
-from cnnum.robot.world import Motors, build, step  # noqa: E402
+from cnnum.robot.world import Motors, build  # noqa: E402
 
 
 def bare(sim: Simulation) -> float:
@@ -33,8 +37,9 @@ def bare(sim: Simulation) -> float:
     robot = build(sim)
     motors = Motors(robot, sim)
     motors.command(motors.to_angles(np.zeros(12)))
-    step(robot, int(round(sim.settle_s * sim.physics_hz)))
-    step(robot, int(round(sim.seconds * sim.control_hz)) * sim.control_every)
+    motors.step(int(round(sim.settle_s * sim.physics_hz)))
+    motors.record = True
+    motors.step(int(round(sim.seconds * sim.control_hz)) * sim.control_every)
     return time.perf_counter() - t0
 
 
@@ -45,16 +50,19 @@ def replay(sim: Simulation, targets) -> float:
     robot = build(sim)
     motors = Motors(robot, sim)
     motors.command(motors.to_angles(np.zeros(12)))
-    step(robot, int(round(sim.settle_s * sim.physics_hz)))
+    motors.step(int(round(sim.settle_s * sim.physics_hz)))
+    motors.record = True
     for angles in targets:
         motors.command(angles)
-        step(robot, sim.control_every)
+        motors.step(sim.control_every)
     return time.perf_counter() - t0
 
 
-def full(ctrl, sim, seed) -> tuple[float, float]:
+def full(path, chip, seed) -> tuple[float, float]:
+    from cnnum.compile.walk import walk_controller_file
+
     t0 = time.perf_counter()
-    r = run_episode(ctrl, sim, seed)
+    r = walk_controller_file(path, chip=chip, episode_seed=seed)
     return time.perf_counter() - t0, r["fitness"]
 
 
@@ -68,7 +76,7 @@ def tick_cost(ctrl, sim, n=2000) -> tuple[float, float]:
         brain.tick(sensors)
     fast = (time.perf_counter() - t0) / n
     net_sim = ctrl.network.simulator(ctrl.arrangement.shape)
-    net_sim._checked_dt[(brain.dt, "euler")] = True   # the controller is defined at its dt
+    net_sim._checked_dt[(brain.dt, brain.method)] = True  # the controller is defined at its dt
     u = np.zeros(ctrl.arrangement.shape)
     t0 = time.perf_counter()
     for k in range(n + 1):
@@ -76,7 +84,7 @@ def tick_cost(ctrl, sim, n=2000) -> tuple[float, float]:
             t0 = time.perf_counter()
         if ctrl.sensor_layer:
             net_sim.set_input(ctrl.sensor_layer, u)
-        net_sim.advance(steps=ctrl.euler_steps, dt=brain.dt)
+        net_sim.advance(steps=brain.steps, dt=brain.dt, method=brain.method)
         net_sim.output(ctrl.drive["internal"][0])
         net_sim.output(ctrl.drive["external"][0])
     return fast, (time.perf_counter() - t0) / n
@@ -85,37 +93,44 @@ def tick_cost(ctrl, sim, n=2000) -> tuple[float, float]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
-    default = data.path("sim", "evolved_v1.yaml")
+    default = data.path("sim", "evolved_ideal_v2.yaml")
     if not default.is_file():
-        default = data.path("sim", "cpg_v1.yaml")
+        default = data.path("sim", "cpg_v2.yaml")
     ap.add_argument("--controller", default=str(default))
+    ap.add_argument("--chip", default=None, help="chip to walk on (default: the one the "
+                    "controller was evolved for, else ideal)")
     args = ap.parse_args(argv)
     f = load_controller_file(args.controller)
+    chip = args.chip or (f.chip or {}).get("name") or "ideal"
     sim = f.simulation
     trace = Trace([], [], [], [])
     ref = run_episode(f.controller, sim, f.seed, trace=trace)   # warm-up, and the targets
+    full(args.controller, chip, f.seed)                          # warm-up on the chip
     bares, replays, fulls = [], [], []
     for _ in range(args.repeat):
         bares.append(bare(sim))
         replays.append(replay(sim, trace.targets))
-        w, fit = full(f.controller, sim, f.seed)
+        w, fit = full(args.controller, chip, f.seed)
         fulls.append(w)
-    assert fit == ref["fitness"]
+    if chip == "ideal":
+        assert fit == ref["fitness"]
     b, rp, fl = min(bares), min(replays), min(fulls)
     ticks = tick_cost(f.controller, sim) if f.controller.kind != "openloop" else None
-    print(f"controller {args.controller} ({f.controller.kind}), {sim.seconds:g} s at "
-          f"{sim.physics_hz:g} Hz physics, {sim.control_hz:g} Hz control, "
-          f"{sim.solver_iterations} solver iterations; fitness {fit:.4f}")
+    target = {"ideal": 0.6, "ace16k": 1.0}.get(chip.split("@")[0])
+    print(f"controller {args.controller} ({f.controller.kind}, {f.controller.time} time) on "
+          f"chip {chip}, {sim.seconds:g} s at {sim.physics_hz:g} Hz physics, "
+          f"{sim.control_hz:g} Hz control, motors {sim.motors}; fitness {fit:.4f}")
     print(f"bare physics : min {b:.3f} s  median {statistics.median(bares):.3f} s")
-    print(f"evaluation   : min {fl:.3f} s  median {statistics.median(fulls):.3f} s "
-          f"(target <= 0.600)")
+    print(f"evaluation   : min {fl:.3f} s  median {statistics.median(fulls):.3f} s"
+          + (f" (target <= {target:.3f})" if target else ""))
     print(f"replayed targets (same physics, same motor commands, no sensors/CNN): min "
           f"{rp:.3f} s  median {statistics.median(replays):.3f} s")
     med = statistics.median
-    print(f"controller overhead over bare physics: {100 * (fl / b - 1):.1f} % (min/min), "
-          f"{100 * (med(fulls) / med(bares) - 1):.1f} % (median/median); target <= 15 %")
-    print(f"sensors + CNN over the replay of the same walk: {100 * (fl / rp - 1):.1f} % "
-          f"(min/min), {100 * (med(fulls) / med(replays) - 1):.1f} % (median/median)")
+    print(f"evaluation over bare physics: {100 * (fl / b - 1):.1f} % (min/min), "
+          f"{100 * (med(fulls) / med(bares) - 1):.1f} % (median/median)")
+    print(f"controller's share (sensors + network + chip) over the replay of the same walk: "
+          f"{100 * (fl / rp - 1):.1f} % (min/min), {100 * (med(fulls) / med(replays) - 1):.1f}"
+          f" % (median/median); target < 15 %")
     if ticks:
         print(f"control tick : fast path {ticks[0] * 1e6:.1f} us, cnnum.network "
               f"{ticks[1] * 1e6:.1f} us")

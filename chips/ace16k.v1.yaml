@@ -1,6 +1,8 @@
 # ACE16k analog CNN-UM chip (Rodriguez-Vazquez et al., TCAS-I 2004). Figures from shared
 # REFERENCE.md section 3 ("s3"). Per-cell offset, noise and memory leakage figures were NOT
 # found (s3): those values are documented assumptions, meant to be swept.
+# Time (v1): networks step at the dt a program writes, so closed-loop results depend on the
+# compiler's step; superseded by ace16k.v2.yaml (continuous time), kept for old results.
 profile: ace16k
 version: 1
 backend: analog

@@ -1,5 +1,7 @@
 # ACE4k / CNNUC3-class analog CNN-UM chip. Figures from shared REFERENCE.md section 3
 # ("s3"); the rest are documented assumptions, meant to be swept.
+# Time (v1): networks step at the dt a program writes, so closed-loop results depend on the
+# compiler's step; superseded by ace4k.v2.yaml (continuous time), kept for old results.
 profile: ace4k
 version: 1
 backend: analog

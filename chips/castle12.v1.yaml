@@ -1,5 +1,7 @@
 # CASTLE emulated-digital CNN-UM, 12-bit precision mode. Figures from shared REFERENCE.md
 # section 3 ("s3"); numbers that no source gives are marked "assumption".
+# Time: discrete. The step is h (fixed.h), folded into the templates: part of what the chip
+# computes. A continuous-time controller runs at the largest step <= h dividing its tick.
 profile: castle12
 version: 1
 backend: fixed

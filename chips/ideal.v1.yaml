@@ -1,4 +1,7 @@
 # The ideal chip: exact template values, float64 arithmetic, any array size, no costs.
+# Time: the continuous-time reference. A continuous-time controller's network is integrated
+# with RK4 at 0.0125 tau (a numerical choice, measured converged: chips/README.md "Time
+# semantics"); --dt overrides it.
 profile: ideal
 version: 1
 backend: ideal

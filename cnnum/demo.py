@@ -95,28 +95,24 @@ def chips_section(out: Path, options: dict) -> list[str]:
             f"(outputs outline_<chip>.png, chips.png):"] + lines
 
 
-DEMO_CONTROLLER = ("sim", "evolved_v1.yaml")
-# ACE16k has no wrap-around wiring; the controller's torus needs it, so the demo adds
-# periodic boundaries to the profile (a documented assumption, as in the bundled sweeps).
-ANALOG_TORUS = {"resources.boundaries": ["fixed", "zero-flux", "periodic"]}
-
-
 def walk_section(out: Path, options: dict) -> list[str]:
-    """The bundled evolved controller compiled for each chip, walking for 20 s."""
-    from .compile.walk import walk_on_chip
+    """Each chip's bundled controller (evolved on it) compiled to a CNN-UM program and
+    walking on it; the ideal one also on the other chips (the reality gap)."""
+    from .compile.walk import bundled_controller, walk_controller_file
 
     seconds = options.get("seconds", 20.0)
-    path = data.path(*DEMO_CONTROLLER)
-    lines = [f"Bundled evolved controller {path.name} compiled to a CNN-UM program, "
-             f"{seconds:g} s walks in PyBullet:"]
-    for chip in DEMO_CHIPS:
-        overrides = ANALOG_TORUS if chip == "ace16k" else None
+    lines = [f"Controllers evolved on each chip, compiled to CNN-UM programs, {seconds:g} s "
+             f"walks in PyBullet (v2 motors, hard 6 rad/s limit):"]
+    runs = [(c, c) for c in DEMO_CHIPS] + [("ideal", c) for c in DEMO_CHIPS if c != "ideal"]
+    for evolved, chip in runs:
         started = time.perf_counter()
-        r = walk_on_chip(path, chip, overrides=overrides, seconds=seconds)
+        r = walk_controller_file(bundled_controller(evolved), chip=chip, seconds=seconds)
         wall = time.perf_counter() - started
-        note = " (torus wiring assumed)" if overrides else ""
-        lines.append(f"  {chip:<9} walked {r['distance']:6.2f} m   chip time per tick "
-                     f"{r['chip_time_per_tick_s'] * 1e6:7.1f} us   host {wall:5.1f} s{note}")
+        where = f"evolved on {evolved:<9}"
+        dist = f"{r['distance']:6.2f} m" if r["valid"] else f"invalid ({r['reason']})"
+        tick = r.get("chip_time_per_tick_s")
+        chip_time = f"   chip time per tick {tick * 1e6:7.1f} us" if tick else ""
+        lines.append(f"  {where} on {chip:<9} walked {dist}{chip_time}   host {wall:5.1f} s")
     return lines
 
 

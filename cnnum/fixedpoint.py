@@ -5,7 +5,7 @@ bits, so +-1 are exact), ``template_bits`` (signed coefficients with ``template_
 fraction bits), ``acc_bits`` (the multiply-accumulate register). Every saturation goes
 through :meth:`Saturations.report`: counted always, an error in strict mode.
 
-The contract (issue 3) with Fs = state_bits - 2 and Ft = template_frac:
+The contract, with Fs = state_bits - 2 and Ft = template_frac:
   q(v)  = clamp(rint(v * 2^Fs), -2^Fs, 2^Fs)                      states, inputs, boundary
   Aq    = clamp_t(rint((h*A + (1-h)*I_centre) * 2^Ft)),  Bq = clamp_t(rint(h*B * 2^Ft))
   gz    = rint(h*z * 2^(Fs+Ft));  g = Bq (*) uq + gz                once per run

@@ -12,15 +12,8 @@ from cnnum.errors import LibraryError
 
 
 @pytest.fixture(autouse=True)
-def _restore_library():
-    """Files loaded by a test must not leak into the library other tests see."""
-    library.names()
-    saved = dict(library._templates), dict(library._origin)
+def _isolated_library(restore_library):
     yield
-    library._templates.clear()
-    library._templates.update(saved[0])
-    library._origin.clear()
-    library._origin.update(saved[1])
 
 
 REQUIRED = {"EDGE", "CORNER", "HOLE", "SHADOW", "CCD", "FIGREC", "LOGAND", "LOGOR", "LOGNOT",

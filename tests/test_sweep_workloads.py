@@ -14,20 +14,8 @@ from cnnum.sweep.workloads import build
 
 
 @pytest.fixture(autouse=True)
-def _restore_library():
-    """Library files loaded by a test must not leak into the library other tests see."""
-    from cnnum import library
-    from cnnum.sweep import workloads
-
-    library.names()
-    saved = dict(library._templates), dict(library._origin), set(workloads._LOADED)
+def _isolated_library(restore_library):
     yield
-    library._templates.clear()
-    library._templates.update(saved[0])
-    library._origin.clear()
-    library._origin.update(saved[1])
-    workloads._LOADED.clear()
-    workloads._LOADED.update(saved[2])
 
 
 PROGRAM_SPEC = """\

@@ -129,3 +129,77 @@ def test_analog_noise_keeps_its_intensity_per_sqrt_tau(substep):
         samples.append(slot.output(0).ravel())
     var = np.var(np.array(samples))
     assert var == pytest.approx(s * s / 2, rel=0.1)
+
+
+def _sensor_walk(n=1200, seed=0):
+    """A smooth random stand-in for 20 s of joint-angle sensors (the same for every step)."""
+    rng = np.random.default_rng(seed)
+    return np.clip(np.cumsum(rng.normal(0, 0.2, (n, 6)), 0) * 0.1, -1, 1)
+
+
+def _controllers(n_random=3):
+    from cnnum.evolve.experiment import load_experiment
+    from cnnum.robot.controller import with_genes
+
+    rng = np.random.default_rng(0)
+    base = load_experiment(data.path("sim", "experiments", "paper_v2.yaml")).controller
+    out = {"cpg": load_controller_file(data.path("sim", "cpg_v2.yaml")).controller}
+    for i in range(n_random):
+        c = with_genes(base, "cnn1", rng.uniform(-1, 1, 19))
+        out[f"random{i}"] = with_genes(c, "cnn2", rng.uniform(-1, 1, 19))
+    return out
+
+
+def test_the_ideal_default_step_is_converged():
+    """Fed the same sensors, RK4 at IDEAL_DT is within 1e-4 of a 16x finer step."""
+    from cnnum.robot.episode import DirectBrain
+
+    sensors = _sensor_walk()
+    for name, c in _controllers().items():
+        def run(dt, c=c):
+            b = DirectBrain(c, 60.0, 1, dt)
+            return np.array([b.tick(s) for s in sensors])
+        err = np.abs(run(IDEAL_DT) - run(IDEAL_DT / 16)).max()
+        assert err < 1e-4, (name, err)
+
+
+@pytest.mark.filterwarnings("ignore::UserWarning")
+def test_the_analog_network_substep_is_converged_below_the_chips_noise():
+    from cnnum import profiles
+    from cnnum.compile import compile_controller
+    from cnnum.compile.brain import ProgramController
+    from cnnum.compile.harness import from_controller_file
+
+    sensors = _sensor_walk()
+    lsb = 2 / 255
+    noises = []
+    for name, c in _controllers().items():
+        if name == "cpg":
+            continue               # an oscillator: its phase has no converged trajectory
+        cf = ControllerFile(c, load_controller_file(data.path("sim", "cpg_v2.yaml")).simulation)
+
+        def run(sub, noise, cf=cf):
+            p = profiles.load("ace16k", {"analog.network_substep": sub, "analog.noise": noise})
+            prog = compile_controller(cf, p, boundary="zero-flux").program
+            b = ProgramController(prog, from_controller_file(cf), p, 3).make_brain(60.0, 1)
+            return np.array([b.tick(s) for s in sensors])
+        default = backends.get("ace16k").controller_step
+        err = np.abs(run(default, 0.0) - run(default / 8, 0.0)).max()
+        noise = np.abs(run(default, 0.005) - run(default, 0.0)).max()
+        assert err <= lsb + 1e-9 and noise >= err, (name, err, noise)
+        noises.append(noise)
+    assert max(noises) >= 4 * lsb - 1e-9
+
+
+@pytest.mark.slow
+def test_walks_are_chaotic_so_convergence_is_judged_on_means():
+    """The README's figures: RK4 at 0.025 and 0.0125 tau (joint targets within 1e-7) move
+    single CPG walks by up to 13 %, their mean over 5 episode seeds by about 4 %."""
+    from cnnum.robot import run_episode
+
+    f = load_controller_file(data.path("sim", "cpg_v2.yaml"))
+    a, b = ([run_episode(f.controller, f.simulation, s, dt=dt)["distance"] for s in range(5)]
+            for dt in (0.025, 0.0125))
+    single = np.max(np.abs(np.subtract(a, b)) / np.abs(b))
+    mean = abs(np.mean(a) - np.mean(b)) / abs(np.mean(b))
+    assert 0.10 < single < 0.16 and 0.02 < mean < 0.06

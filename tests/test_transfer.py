@@ -15,7 +15,7 @@ CONTROLLERS = [str(data.path("sim", "cpg_v1.yaml")), str(data.path("sim", "evolv
 TINY = ["--seconds", "0.5", "--instances", "1", "--episodes", "1", "--workers", "1"]
 SUMMARY_KEYS = ["controller", "chip", "walks", "invalid", "mean", "std", "min", "evolved_for"]
 WALK_KEYS = ["controller", "chip", "evolved_for", "chip_seed", "episode_seed", "distance",
-             "valid", "reason", "joint_speed_p99", "wall_s"]
+             "valid", "reason", "joint_speed_p99"]
 
 
 def read_csv(path):
@@ -24,7 +24,7 @@ def read_csv(path):
 
 
 def is_analog(col):
-    return col.name.split("@")[0].startswith("ace")
+    return transfer.instances_for(col, 2) == 2
 
 
 def expected_walks(controllers, columns, instances, episodes):
@@ -86,10 +86,8 @@ def test_matrix_csv_has_one_row_per_cell_agreeing_with_the_walks(tiny_runs):
 def test_a_second_run_gives_the_same_tables(tiny_runs):
     a, b = tiny_runs
     assert (a / "matrix.csv").read_text() == (b / "matrix.csv").read_text()
-    # walks.csv is the same walk for walk; only wall_s, the walk's wall time, may differ.
-    wa, wb = read_csv(a / "walks.csv"), read_csv(b / "walks.csv")
-    strip = [{k: v for k, v in r.items() if k != "wall_s"} for r in wa]
-    assert strip == [{k: v for k, v in r.items() if k != "wall_s"} for r in wb]
+    # walks.csv too: it records no wall times, so it is byte for byte the same
+    assert (a / "walks.csv").read_bytes() == (b / "walks.csv").read_bytes()
 
 
 def test_run_matrix_gives_analog_columns_one_walk_per_instance_and_episode():

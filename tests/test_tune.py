@@ -11,14 +11,8 @@ from cnnum.tune import Objective, TuneError, params, tune, write_library
 
 
 @pytest.fixture(autouse=True)
-def _restore_library():
-    library.names()
-    saved = dict(library._templates), dict(library._origin)
+def _isolated_library(restore_library):
     yield
-    library._templates.clear()
-    library._templates.update(saved[0])
-    library._origin.clear()
-    library._origin.update(saved[1])
 
 
 def tiny(**kw):

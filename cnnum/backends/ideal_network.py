@@ -1,7 +1,7 @@
 """The ideal chip's network slot for controller-sized networks: the robot's own fast path.
 
 A compiled controller on the ideal chip must walk the distance its controller walks when
-run directly (issue 6), and PyBullet's contacts amplify a last-bit difference in a joint
+run directly, and PyBullet's contacts amplify a last-bit difference in a joint
 target into centimetres within seconds. So for the networks the direct path can run, the
 machine uses the very same kernel: :class:`cnnum.robot.tinycnn.TinySimulator` (float64,
 at most ``TinySimulator.MAX_CELLS`` cells, every layer on the same boundary, since the

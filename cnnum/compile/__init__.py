@@ -1,4 +1,4 @@
-"""Compile hexapod controllers to CNN-UM programs (issue 6, Compile).
+"""Compile hexapod controllers to CNN-UM programs.
 
     from cnnum.compile import compile_controller
     from cnnum.robot import load_controller_file

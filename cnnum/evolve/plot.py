@@ -22,9 +22,14 @@ def fitness_plot(history, path, title: str = "", reference: dict | None = None) 
         ref = (reference or {}).get(s)
         if ref is not None:
             ax.axhline(ref, color="gray", lw=0.8, label=f"paper best ({ref:g})")
+        # Invalid walks score far below any distance (v2: -100 m) and drag the population
+        # mean down; keep the axis on the best and elite curves.
+        low = min(min(float(h["elite_mean"]) for h in rows), 0.0)
+        high = max(float(h["best"]) for h in rows)
+        ax.set_ylim(low - 0.08 * (high - low + 1), high + 0.08 * (high - low + 1))
         ax.set_title(f"stage {s + 1}: evolving {rows[0]['evolve'].upper()}")
         ax.set_xlabel("generation")
-        ax.set_ylabel("fitness: distance along the axis (m)")
+        ax.set_ylabel("fitness (m): distance along the axis\n(robust runs: over the K walks)")
         ax.grid(alpha=0.3)
         ax.legend(loc="lower right", fontsize=8)
     if title:

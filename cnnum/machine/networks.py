@@ -37,12 +37,14 @@ def network_slot(machine, spec):
     net = build_network(machine.program, spec)
     backend = machine.backend
     dt = machine.dt or backend.default_dt
-    slot = _make_slot(backend, net, shape, dt)
+    slot = make_slot(backend, net, shape, dt)
     slot.cells = shape[0] * shape[1] * len(net.layers)
     return slot
 
 
-def _make_slot(backend, net, shape, dt):
+def make_slot(backend, net, shape, dt):
+    """The network slot a backend gives ``net`` on an array of ``shape`` at step ``dt``:
+    its own simulator where it has one, else the ideal fast paths or per-layer stepping."""
     custom = getattr(backend, "network_simulator", None)
     inner = None if custom is None else custom(net, shape, dt)
     if inner is not None:   # a backend's simulator may decline a network (returns None)

@@ -42,6 +42,7 @@ import numpy as np
 
 from .. import backends, data
 from ..errors import CnnumError
+from ..robot.episode import walk
 from .workloads import check_workload, workload
 
 METRICS = ("distance", "fitness", "valid", "chip_time", "wall_s")
@@ -51,7 +52,7 @@ class ChipBrain:
     """A CNN controller in a chip's network slot, behind the robot's Brain interface."""
 
     def __init__(self, ctrl, control_hz: float, seed: int, backend):
-        from ..machine.networks import CheckedSlot, SteppedSlot, _make_slot
+        from ..machine.networks import CheckedSlot, SteppedSlot, make_slot
 
         net, shape = ctrl.network, tuple(ctrl.arrangement.shape)
         self.backend = backend
@@ -60,7 +61,7 @@ class ChipBrain:
         self.dt = ctrl.dt(control_hz)
         self.steps = ctrl.euler_steps
         try:
-            self.slot = _make_slot(backend, net, shape, self.dt)
+            self.slot = make_slot(backend, net, shape, self.dt)
         except ImportError:                # a backend's own network model not there yet
             self.slot = CheckedSlot(SteppedSlot(backend, net, shape, self.dt), net, self.dt)
         self.shape = shape
@@ -70,6 +71,7 @@ class ChipBrain:
         self.cells = ctrl.arrangement.index
         idx = net.index
         self.sensor = None if ctrl.sensor_layer is None else idx[ctrl.sensor_layer]
+        self.needs_sensors = self.sensor is not None
         (li, gi), (le, ge) = ctrl.drive["internal"], ctrl.drive["external"]
         self.out = [(idx[li], float(gi)), (idx[le], float(ge))]
         self.u = np.zeros(shape[0] * shape[1])
@@ -102,9 +104,9 @@ def _network_brain(w, seed, chip, overrides, chip_seed):
 
 
 def _direct_brain(w, seed, chip, overrides, chip_seed):
-    from ..robot.episode import Brain
+    from ..robot.episode import DirectBrain
 
-    return Brain(w.file.controller, w.file.simulation.control_hz, seed)
+    return DirectBrain(w.file.controller, w.file.simulation.control_hz, seed)
 
 
 def _program_brain(w, seed, chip, overrides, chip_seed):
@@ -133,32 +135,6 @@ def _program_brain(w, seed, chip, overrides, chip_seed):
 
 
 BRAINS = {"program": _program_brain, "network": _network_brain, "direct": _direct_brain}
-
-
-def walk(ctrl, sim, brain, seconds: float) -> dict:
-    """The robot's closed loop (as :func:`cnnum.robot.episode.run_episode`) around any
-    brain with ``tick(sensors) -> 12 normalised targets``."""
-    from ..robot.world import Motors, axis_distance, build, pose, step
-
-    robot = build(sim)
-    motors = Motors(robot, sim)
-    motors.command(motors.to_angles(np.zeros(12)))
-    step(robot, int(round(sim.settle_s * sim.physics_hz)))
-    start, _ = pose(robot)
-    pos, reason = start, ""
-    for k in range(int(round(seconds * sim.control_hz))):
-        sensors = motors.normalised_internal() if brain.sensor is not None else None
-        motors.command(motors.to_angles(brain.tick(sensors)))
-        step(robot, sim.control_every)
-        pos, up = pose(robot)
-        if not all(math.isfinite(v) for v in pos) or not math.isfinite(up):
-            reason = f"NaN at t={(k + 1) / sim.control_hz:.3f} s"
-            break
-        if up < sim.flip_up_z:
-            reason = f"flipped over at t={(k + 1) / sim.control_hz:.3f} s"
-            break
-    distance = axis_distance(start, pos, sim.fitness_axis) if not reason else math.nan
-    return dict(distance=distance, reason=reason)
 
 
 def controller_path(name: str) -> Path:
@@ -221,16 +197,18 @@ class WalkWorkload:
 
     def evaluate(self, chip, overrides, seed) -> list[dict]:
         t0 = time.perf_counter()
-        sim, ctrl = self.file.simulation, self.file.controller
+        sim = self.file.simulation
         overrides = dict(overrides or {})
         brain = BRAINS[self.brain](self, self.controller_seed, chip, overrides, seed)
-        result = walk(ctrl, sim, brain, float(self.seconds))
-        valid = not result["reason"] and math.isfinite(result["distance"])
+        result = walk(lambda robot: brain, sim, self.controller_seed,
+                      seconds=float(self.seconds))
+        valid = result["valid"]
         machine = getattr(brain, "machine", None)
         chip_time = machine.chip_time if machine is not None else getattr(
             brain, "chip_time", math.nan)
         note = "; ".join(n for n in (result["reason"], getattr(brain, "changes", "")) if n)
-        return [dict(case=self.name, distance=result["distance"],
+        return [dict(case=self.name,
+                     distance=result["distance"] if valid else math.nan,
                      fitness=result["distance"] if valid else float(sim.invalid_fitness),
                      valid=int(valid), chip_time=chip_time,
                      wall_s=time.perf_counter() - t0, note=note)]

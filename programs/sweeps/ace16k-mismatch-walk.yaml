@@ -14,7 +14,7 @@ workload:
   controller: evolved_v1
   seconds: 20
   brain: network
-chip: ace16k
+chip: ace16k@1                 # the profile the recorded answer was measured on
 set:
   resources.boundaries: [fixed, zero-flux, periodic]
 grid:

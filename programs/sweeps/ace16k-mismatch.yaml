@@ -6,7 +6,7 @@ workload:
   kind: templates
   templates: [EDGE, HOLE, FIGREC, CCD, SHADOW, CONNECTI, LOGAND]
   pictures: {count: 2, shape: [32, 32], seed: 1}
-chip: ace16k
+chip: ace16k@1                 # the profile the recorded answer was measured on
 set:
   analog.noise: 0.0
 grid:

@@ -8,7 +8,7 @@ workload:
   kind: templates
   templates: binary
   pictures: {count: 2, shape: [32, 32], seed: 1}
-chip: ace16k
+chip: ace16k@1                 # the profile the recorded answer was measured on
 set:
   analog.weight_mismatch: 0.0
   analog.bias_offset: 0.0

@@ -11,7 +11,7 @@ workload:
   templates: [EDGE, EDGE_ACE16K]
   library: tuned/edge_ace16k.yaml
   pictures: {count: 2, shape: [32, 32], seed: 1}
-chip: ace16k
+chip: ace16k@1                 # the profile the recorded answer was measured on
 grid:
   analog.weight_mismatch: [0.0, 0.02, 0.05, 0.1, 0.15, 0.2]
 seeds: 4

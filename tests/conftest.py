@@ -1,0 +1,23 @@
+"""Fixtures shared by the test modules."""
+
+from __future__ import annotations
+
+import pytest
+
+
+@pytest.fixture
+def restore_library():
+    """Template files loaded by a test must not leak into the library other tests see
+    (nor into the sweep workloads' record of loaded files)."""
+    from cnnum import library
+    from cnnum.sweep import workloads
+
+    library.names()
+    saved = dict(library._templates), dict(library._origin), set(workloads._LOADED)
+    yield
+    library._templates.clear()
+    library._templates.update(saved[0])
+    library._origin.clear()
+    library._origin.update(saved[1])
+    workloads._LOADED.clear()
+    workloads._LOADED.update(saved[2])

@@ -1,0 +1,61 @@
+"""Motors: v1 (PyBullet position control, soft cap) stays as published; v2 (our servo loop,
+hard limit) keeps every joint within its speed limit; the robust-evaluation conditions
+(mass, heading) really change the world."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from cnnum import data
+from cnnum.robot import load_controller_file, run_episode
+from cnnum.robot.world import build
+
+
+@pytest.fixture(scope="module")
+def files():
+    return {n: load_controller_file(data.path("sim", f"{n}.yaml"))
+            for n in ("evolved_v1", "cpg_v1", "cpg_v2", "anchor_v1")}
+
+
+def test_the_v1_robot_and_its_recorded_walk_reproduce(files):
+    f = files["evolved_v1"]
+    assert f.simulation.motors == "v1"
+    r = run_episode(f.controller, f.simulation, f.seed)
+    assert r["distance"] == 14.656790707603188
+    # ... and v1's maxVelocity is the soft cap the v2 motors fix: joints overshoot it
+    assert r["joint_speed_p99"] > 1.3 * r["joint_speed_limit"]
+
+
+@pytest.mark.parametrize("name", ["evolved_v1", "cpg_v1", "anchor_v1", "cpg_v2"])
+def test_v2_motors_keep_every_joint_within_its_limit(files, name):
+    f = files[name]
+    sim = dataclasses.replace(f.simulation, motors="v2", seconds=6.0)
+    r = run_episode(f.controller, sim, f.seed)
+    assert r["valid"]
+    assert r["joint_speed_limit"] == sim.motor_max_velocity
+    assert r["joint_speed_p99"] <= 1.05 * sim.motor_max_velocity
+    assert r["joint_speed_max"] <= 1.05 * sim.motor_max_velocity
+
+
+def test_a_lower_limit_is_held_too(files):
+    f = files["cpg_v2"]
+    sim = dataclasses.replace(f.simulation, motor_max_velocity=3.0, seconds=4.0)
+    r = run_episode(f.controller, sim, f.seed)
+    assert r["joint_speed_max"] <= 1.05 * 3.0
+
+
+def test_mass_factor_and_heading_change_the_world(files):
+    sim = files["cpg_v2"].simulation
+    base = build(sim)
+    masses = [p.getDynamicsInfo(base.body, k, physicsClientId=base.cid)[0]
+              for k in range(-1, 12)]
+    heavy = build(dataclasses.replace(sim, mass_factor=1.1))
+    assert [p.getDynamicsInfo(heavy.body, k, physicsClientId=heavy.cid)[0]
+            for k in range(-1, 12)] == pytest.approx([1.1 * m for m in masses])
+    turned = build(dataclasses.replace(sim, initial_yaw_deg=30.0))
+    q = p.getBasePositionAndOrientation(turned.body, physicsClientId=turned.cid)[1]
+    assert np.degrees(p.getEulerFromQuaternion(q)[2]) == pytest.approx(30.0)

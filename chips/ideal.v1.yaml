@@ -1,7 +1,6 @@
 # The ideal chip: exact template values, float64 arithmetic, any array size, no costs.
-# Time: the continuous-time reference. A continuous-time controller's network is integrated
-# with RK4 at 0.0125 tau (a numerical choice, measured converged: chips/README.md "Time
-# semantics"); --dt overrides it.
+# Time (v1): network runs (LOADN/NRUN) are forward Euler at the program's dt; superseded by
+# ideal.v2.yaml (RK4), kept so old results reproduce.
 profile: ideal
 version: 1
 backend: ideal

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .backends.ideal import DTYPES
+from .dtypes import DTYPES
 from .errors import InputError, TemplateError
 from .kernels import layered, planar
 from .signals import as_picture

@@ -36,11 +36,13 @@ operand_kinds:
   label:    {bits: 24, syntax: "NAME", doc: "a code address (a label)"}
   int:      {bits: 24, syntax: "integer", doc: "a signed integer -8388608..8388607"}
 
-# How the timing model prices an instruction (chip seconds, from the chip profile):
+# How the timing model prices an instruction (chip seconds, from the chip profile). The
+# machine charges each instruction its cost; cnnum/isa/costs.py has one formula per name.
 costs:
   none: "no array operation (control flow, registers): 0 s"
   template_load: "timing.template_load_s per template loaded"
-  transient: "timing.tau_s per tau of transient actually run"
+  transient: "the backend's price of the transient run: timing.tau_s per tau (and timing.cell_step_s per cell-step on emulated-digital chips)"
+  network_transient: "timing.tau_s per tau the network advanced, then timing.cell_step_s per step of each cell of each layer"
   logic_op: "timing.logic_op_s (one logic, arithmetic, conversion or test operation over the array)"
   io: "timing.io_bits/8 bytes per cell at timing.io_bytes_per_s"
 
@@ -102,7 +104,7 @@ instructions:
   - {mnemonic: NSTATE, opcode: 0x29, group: transient, cost: logic_op,
      operands: [[slot, slot, a], [layer, layer, b], [src, lamc, c]],
      doc: "set the state of a layer of the network in slot"}
-  - {mnemonic: NRUN,  opcode: 0x2A, group: transient, cost: transient,
+  - {mnemonic: NRUN,  opcode: 0x2A, group: transient, cost: network_transient,
      operands: [[slot, slot, a], [time, num, imm]],
      doc: "advance the network in slot by time tau (all layers together)"}
   - {mnemonic: NOUT,  opcode: 0x2B, group: transient, cost: logic_op,

@@ -15,7 +15,9 @@ Declared exceptions:
 
 from __future__ import annotations
 
+import re
 import zlib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,7 +26,9 @@ from test_library_templates import CASES
 
 import cnnum
 from cnnum import backends
+from cnnum.backends.ideal import IdealBackend
 from cnnum.errors import InputError, TemplateError
+from cnnum.network import Layer, Network
 from cnnum.result import RunResult
 
 QUIET = {f"analog.{k}": 0 for k in ("coef_bits", "weight_mismatch", "bias_offset",
@@ -117,3 +121,29 @@ def test_chip_argument_of_the_python_api(name):
     P = values(np.eye(12, dtype=bool))
     direct = backends.get(name, seed=4).run(cnnum.library.get("LOGNOT"), P).output
     assert np.array_equal(cnnum.apply("LOGNOT", P, chip=name, seed=4), direct)
+
+
+def test_a_bare_model_has_every_declared_feature():
+    """What other packages read from a backend is declared on Backend, with defaults."""
+    b = IdealBackend()
+    net = Network([Layer("x", cnnum.library.get("LOGNOT"))])
+    assert (b.profile, b.auto_io, b.dtype, b.coefficient_format) == (None, True, np.float64,
+                                                                     ("f64", 0))
+    assert b.network_simulator(net, (2, 3), 0.1) is None     # the machine's general slot
+    assert b.run(cnnum.library.get("LOGNOT"), np.ones((4, 4)), t_end=1).chip_time == 0.0
+    assert backends.get("castle12").coefficient_format == ("q32", 9)
+    assert chip("ace16k").profile.label == "ace16k@2"
+
+
+# hasattr(backend, ...) / getattr(chip, ...): a probe for a feature the interface lacks.
+PROBE = re.compile(r"\b(?:hasattr|getattr)\(\s*(?:[\w.]*\.)?(?:\w*backend\w*|chip)\s*,")
+
+
+def test_no_package_probes_a_backend():
+    package = Path(cnnum.__file__).resolve().parent
+    found = [f"{path.relative_to(package.parent)}:{n}: {line.strip()}"
+             for path in sorted(package.rglob("*.py")) if "backends" not in path.parts
+             for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1)
+             if PROBE.search(line)]
+    assert not found, ("declare the feature on cnnum.backends.base.Backend instead:\n"
+                       + "\n".join(found))

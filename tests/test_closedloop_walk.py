@@ -34,8 +34,9 @@ def walk(ctrl, cfile, seconds):
 
 
 def test_ideal_program_walks_the_direct_distance(evolved):
+    """A v1 (discrete-time) controller is its Euler map: ideal@1 runs it exactly."""
     direct, t1 = walk(evolved.controller, evolved, 2.5)
-    program, t2 = walk(program_for(evolved, "ideal"), evolved, 2.5)
+    program, t2 = walk(program_for(evolved, "ideal@1"), evolved, 2.5)
     assert direct["valid"] and direct["distance"] > 0.5
     assert program["distance"] == direct["distance"]
     np.testing.assert_array_equal(t1, t2)
@@ -44,8 +45,21 @@ def test_ideal_program_walks_the_direct_distance(evolved):
 @pytest.mark.slow
 def test_ideal_program_walks_the_direct_distance_20s(evolved):
     direct, _ = walk(evolved.controller, evolved, 20.0)
-    program, _ = walk(program_for(evolved, "ideal"), evolved, 20.0)
+    program, _ = walk(program_for(evolved, "ideal@1"), evolved, 20.0)
     assert program["distance"] == direct["distance"] == pytest.approx(14.6568, abs=1e-3)
+
+
+def test_ideal_v2_runs_a_continuous_controllers_program_as_the_direct_rk4_path(evolved):
+    import dataclasses
+
+    from cnnum.robot.files import ControllerFile
+
+    f = ControllerFile(dataclasses.replace(evolved.controller, time="continuous"),
+                       dataclasses.replace(evolved.simulation, motors="v2"), evolved.seed)
+    direct, t1 = walk(f.controller, f, 2.5)
+    program, t2 = walk(program_for(f, "ideal"), f, 2.5)
+    assert program["distance"] == direct["distance"]
+    np.testing.assert_array_equal(t1, t2)
 
 
 def test_castle12_walks_are_bit_reproducible(evolved):

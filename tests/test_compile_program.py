@@ -50,8 +50,8 @@ def test_program_assembles_disassembles_and_runs(evolved, chip):
 def test_ticks_match_the_direct_brain_bit_for_bit_on_ideal(evolved):
     from cnnum.compile.brain import ProgramController
 
-    c = compile_controller(evolved, "ideal")
-    pc = ProgramController(c.program, hmod.from_controller_file(evolved), "ideal")
+    c = compile_controller(evolved, "ideal@1")   # v1: Euler networks, as the v1 controller
+    pc = ProgramController(c.program, hmod.from_controller_file(evolved), "ideal@1")
     direct = Brain(evolved.controller, evolved.simulation.control_hz, 3)
     program = pc.make_brain(evolved.simulation.control_hz, 3)
     rng = np.random.default_rng(0)
@@ -65,9 +65,9 @@ def test_cpg_compiles_couplings_as_layer_inputs():
     from cnnum.robot.config import Simulation
 
     f = ControllerFile(cpg_controller(), Simulation(), 2)
-    c = compile_controller(f, "ideal")
+    c = compile_controller(f, "ideal@1")
     assert "cpg1: CPG1 <- cpg2" in c.source and "SCALE" in c.source
-    pc = ProgramController(c.program, hmod.from_controller_file(f), "ideal")
+    pc = ProgramController(c.program, hmod.from_controller_file(f), "ideal@1")
     direct = Brain(f.controller, 60.0, 2)
     program = pc.make_brain(60.0, 2)
     for _ in range(100):   # same dynamics, terms summed in another order

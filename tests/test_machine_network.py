@@ -54,8 +54,9 @@ def direct_network(program):
     return Network([Layer("cnn1", t1), Layer("cnn2", t2, input="cnn1")])
 
 
-def test_ticks_match_the_network_run_directly(tick_program):
-    m = Machine(tick_program, "ideal")
+@pytest.mark.parametrize("chip, method", [("ideal@1", "euler"), ("ideal", "rk4")])
+def test_ticks_match_the_network_run_directly(tick_program, chip, method):
+    m = Machine(tick_program, chip)
     sim = direct_network(tick_program).simulator((2, 3))
     rng = np.random.default_rng(1)
     for _ in range(25):
@@ -63,7 +64,7 @@ def test_ticks_match_the_network_run_directly(tick_program):
         m.bind("sensors", s)
         assert m.run() == "yield"
         sim.set_input("cnn1", s.reshape(2, 3))
-        sim.advance(steps=4, dt=0.1)
+        sim.advance(steps=4, dt=0.1, method=method)
         np.testing.assert_allclose(m.output("motors"), sim.output("cnn2").ravel(), atol=1e-12)
     assert m.pc == 7   # resumes after the YIELD (with the JMP back)
 

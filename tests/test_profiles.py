@@ -10,9 +10,12 @@ import textwrap
 
 import pytest
 
-from cnnum import backends, data, profiles
+from cnnum import backends, data
 from cnnum.backends.analog import AnalogBackend
 from cnnum.backends.fixed import FixedBackend
+from cnnum.chips import profiles
+from cnnum.chips.schema import BACKENDS
+from cnnum.cli import chipargs
 from cnnum.cli.main import main as cli
 from cnnum.errors import ProfileError
 
@@ -46,6 +49,13 @@ def test_registry_builds_the_named_backend_kind():
     assert backends.get("ideal").kind == "ideal"
     assert backends.get("ideal32").dtype.__name__ == "float32"
     assert REQUIRED | {"ideal32"} <= set(backends.names())
+
+
+def test_every_profile_kind_has_a_backend_class_and_unknown_kinds_get_suggestions():
+    assert tuple(backends.KINDS) == BACKENDS
+    assert all(backends.backend_class(k).kind == k for k in backends.KINDS)
+    with pytest.raises(ProfileError, match="did you mean 'analog'"):
+        backends.backend_class("analogue")
 
 
 def test_unknown_chip_suggests_close_names():
@@ -145,9 +155,9 @@ def test_overrides_go_through_the_same_validation():
 
 def test_cli_helpers_give_any_command_chip_and_set():
     parser = argparse.ArgumentParser()
-    profiles.add_chip_arguments(parser, seed=True)
+    chipargs.add_chip_arguments(parser, seed=True)
     args = parser.parse_args(["--chip", "ace4k", "--set", "analog.noise=0", "--seed", "4"])
-    chip = profiles.backend_from_args(args)
+    chip = chipargs.backend_from_args(args)
     assert (chip.name, chip.seed, chip.params["noise"]) == ("ace4k", 4, 0.0)
 
 

@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
+from cnnum.kernels.padding import neighbour_table
 from cnnum.robot import cnn_controller, cpg_controller
-from cnnum.robot.tinycnn import TinySimulator, neighbour_table
+from cnnum.tinynet import TinySimulator
 from tests.robot_helpers import random_genomes
 from tests.robot_naive import euler_run
 

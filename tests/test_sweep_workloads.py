@@ -97,7 +97,7 @@ def test_chip_brain_on_the_ideal_chip_ticks_like_the_direct_controller():
 
     f = load_controller_file("sim/evolved_v1.yaml")
     ctrl, hz = f.controller, f.simulation.control_hz
-    direct, chip = Brain(ctrl, hz, 1), ChipBrain(ctrl, hz, 1, backends.get("ideal"))
+    direct, chip = Brain(ctrl, hz, 1), ChipBrain(ctrl, hz, 1, backends.get("ideal@1"))
     rng = np.random.default_rng(0)
     for _ in range(40):
         s = rng.uniform(-1, 1, 6)

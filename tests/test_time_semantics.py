@@ -165,7 +165,7 @@ def test_the_ideal_default_step_is_converged():
 
 @pytest.mark.filterwarnings("ignore::UserWarning")
 def test_the_analog_network_substep_is_converged_below_the_chips_noise():
-    from cnnum import profiles
+    from cnnum.chips import profiles
     from cnnum.compile import compile_controller
     from cnnum.compile.brain import ProgramController
     from cnnum.compile.harness import from_controller_file

@@ -22,9 +22,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import fixedpoint as fx
+from ..chips import Profile
 from ..errors import TemplateError
 from ..kernels.analog import IRWIN_HALL_SD, analog_run
-from ..profiles import Profile
 from ..result import RunResult
 from ..stability import check_dt
 from ..template import Template

@@ -3,6 +3,11 @@
 A backend is a chip instance: it loads templates (checking and converting them to the
 chip's precision), runs transients on arrays, and reports the chip time of what it did.
 Users reach backends through ``chip=`` (see :func:`cnnum.backends.get`), never directly.
+
+Everything other packages read from a backend is declared here, with the default a bare
+model has (``profile``, ``dtype``, ``auto_io``, ``coefficient_format``,
+``network_simulator``, ``chip_time``): a subclass overrides what it does differently, and
+nobody outside this package needs ``hasattr`` to find out what a chip can do.
 """
 
 from __future__ import annotations
@@ -11,7 +16,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ..chipspec import Resources, Timing
+from ..chips import Profile, Resources, Timing
 from ..result import RunResult
 from ..signals import prepare
 from ..template import Template
@@ -24,6 +29,15 @@ class Backend(ABC):
 
     #: registry name of the backend kind ('ideal', 'fixed', 'analog')
     kind: str = ""
+    #: the chip profile this instance was built from (None: a bare model)
+    profile: Profile | None = None
+    #: the float type the model computes in (results are float64 whatever it is)
+    dtype = np.float64
+    #: True: :meth:`run` takes ``u``/``x0`` in through the chip's DAC (:meth:`io_in`) and
+    #: gives the output out through its ADC (:meth:`io_out`), as ``cnnum.apply`` wants.
+    #: The CNN-UM machine keeps values on chip between operations: it sets False and calls
+    #: ``io_in``/``io_out`` itself. Models without converters ignore it.
+    auto_io: bool = True
 
     def __init__(self, name: str = "ideal", seed: int = 0, resources: Resources | None = None,
                  timing: Timing | None = None):
@@ -43,6 +57,12 @@ class Backend(ABC):
         an emulated-digital chip's h (part of what it computes); an analog chip's
         sub-step (a simulation setting: the array integrates continuously)."""
         return None
+
+    @property
+    def coefficient_format(self) -> tuple[str, int]:
+        """How an image assembled for this chip codes template coefficients: ('f64', 0),
+        float64 bit patterns; ('q32', F), 32-bit integers with F fraction bits."""
+        return "f64", 0
 
     def load(self, template: Template) -> Template:
         """Check a template against the chip and return what the chip will actually run."""
@@ -68,7 +88,19 @@ class Backend(ABC):
             raise InputError(f"settling tolerance must be a positive number, got {tol}",
                              field="tol")
         dt = self.default_dt if dt is None else float(dt)
-        return self._run(loaded, u_arr, x0_arr, float(t_end), dt, method, tol)
+        result = self._run(loaded, u_arr, x0_arr, float(t_end), dt, method, tol)
+        result.chip_time = self.chip_time(result)
+        return result
+
+    #: how network runs are integrated ('euler'; the ideal v2 chip: 'rk4')
+    network_method = "euler"
+
+    def network_simulator(self, network, shape, dt: float):
+        """The machine's network slot (LOADN) for ``network`` on an array of ``shape`` at
+        step ``dt``, or None: the machine then uses its general slot
+        (:mod:`cnnum.machine.networks`). Chips override this with a faster model of the
+        same arithmetic, and may decline a network by returning None."""
+        return None
 
     # --- memories and I/O: how values are kept and moved on this chip -----------------
     # The CNN-UM machine stores every local analog memory (LAM) write through these, so a

@@ -1,17 +1,14 @@
-"""What every profile-backed chip model shares: limits checks, chip time, I/O switch.
-
-``auto_io``: when True (the default), :meth:`run` treats ``u``/``x0`` as pictures entering
-the chip (its DAC, ``io_in``) and the output as leaving it (its ADC, ``io_out``), which is
-what ``cnnum.apply(chip=...)`` wants. The CNN-UM machine keeps values on chip between
-operations: it sets ``backend.auto_io = False`` and calls ``io_in``/``io_out`` itself.
+"""What every profile-backed chip model shares: its profile, limits checks and chip time
+(transient plus iteration cost). The I/O switch ``auto_io`` is declared on
+:class:`~cnnum.backends.base.Backend`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..chips import Profile
 from ..errors import InputError, TemplateError
-from ..profiles import Profile
 from ..result import RunResult
 from ..template import Template
 from .base import Backend
@@ -22,7 +19,6 @@ class ChipMixin:
     """Mixed into a :class:`Backend` subclass built from a :class:`Profile`."""
 
     profile: Profile
-    auto_io: bool = True
 
     def _init_profile(self, profile: Profile) -> None:
         self.profile = profile
@@ -53,11 +49,6 @@ class ChipMixin:
         return (self.timing.transient(result.time)
                 + self.timing.iterations(result.steps, int(np.size(result.output))))
 
-    def run(self, template, u=None, x0=None, **kwargs) -> RunResult:
-        result = super().run(template, u, x0, **kwargs)
-        result.chip_time = self.chip_time(result)
-        return result
-
 
 class ProfiledIdealBackend(ChipMixin, IdealBackend):
     """The ideal model carrying a profile (resources, zero-cost timing)."""
@@ -65,6 +56,7 @@ class ProfiledIdealBackend(ChipMixin, IdealBackend):
     def __init__(self, profile: Profile, seed: int = 0):
         IdealBackend.__init__(self, profile.name, seed, profile.params["dtype"])
         self._init_profile(profile)
+        self.network_method = profile.params.get("network_method", "euler")
 
     def load(self, template: Template) -> Template:
         self.check_template(template)

@@ -11,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from .. import fixedpoint as fx
+from ..chips import Profile
 from ..errors import StabilityError, TemplateError
 from ..kernels.fixed import exact_dtype, fixed_run
-from ..profiles import Profile
 from ..result import RunResult
 from ..template import Template
 from .base import Backend
@@ -42,6 +42,11 @@ class FixedBackend(ChipMixin, Backend):
     @property
     def controller_step(self) -> float:
         return float(self.h)
+
+    @property
+    def coefficient_format(self) -> tuple[str, int]:
+        """Images carry the coefficients as 32-bit codes on the template grid."""
+        return "q32", self.format.Ft
 
     def load(self, template: Template) -> Template:
         """The chip runs every template under FSR (its state is its output)."""

@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..dtypes import DTYPES
 from ..errors import InputError
 from ..kernels import layered, planar
 from ..result import RunResult
 from ..stability import check_dt
 from ..template import Template
 from .base import Backend
-
-DTYPES = {"float64": np.float64, "float32": np.float32}
 
 
 def padded(a: np.ndarray, r: int, boundary, dtype, saturate: bool) -> np.ndarray:

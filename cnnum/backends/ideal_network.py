@@ -3,7 +3,7 @@
 A compiled controller on the ideal chip must walk the distance its controller walks when
 run directly, and PyBullet's contacts amplify a last-bit difference in a joint
 target into centimetres within seconds. So for the networks the direct path can run, the
-machine uses the very same kernel: :class:`cnnum.robot.tinycnn.TinySimulator` (float64,
+machine uses the very same kernel: :class:`cnnum.tinynet.TinySimulator` (float64,
 at most ``TinySimulator.MAX_CELLS`` cells, every layer on the same boundary, since the
 tiny path reads a coupled layer through the destination's boundary and the machine's
 general slot through the source's). The ideal chip keeps its Euler stability check of dt.
@@ -15,15 +15,25 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..stability import check_dt
+
+
+def check_dt_for(net, dt: float, method: str = "euler") -> None:
+    """The stability check of every layer's own feedback template at step ``dt``."""
+    for d, s, k in net.dynamic:
+        if d == s:
+            check_dt(k, dt, method, f"layer {net.names[d]!r}")
+
 
 class TinySlot:
     """The machine's slot interface (layer indices) over a TinySimulator."""
 
-    def __init__(self, net, shape):
-        from ..robot.tinycnn import TinySimulator
+    def __init__(self, net, shape, method: str = "euler"):
+        from ..tinynet import TinySimulator
 
         self.sim = TinySimulator(net, shape)
         self.shape = tuple(shape)
+        self.method = method
 
     def set_input(self, index, values):
         a = np.asarray(values, float)
@@ -39,23 +49,21 @@ class TinySlot:
         return np.minimum(np.maximum(self.sim.x[index], -1.0), 1.0).reshape(self.shape)
 
     def advance(self, steps, dt):
-        self.sim.advance(steps, dt)
+        self.sim.advance(steps, dt, self.method)
 
 
 def eligible(backend, net, shape) -> bool:
-    from ..robot.tinycnn import TinySimulator
+    from ..tinynet import TinySimulator
 
     boundaries = {(lay.template.boundary.kind, lay.template.boundary.value)
                   for lay in net.layers}
-    return (np.dtype(getattr(backend, "dtype", np.float64)) == np.float64
+    return (np.dtype(backend.dtype) == np.float64
             and shape[0] * shape[1] <= TinySimulator.MAX_CELLS and len(boundaries) == 1)
 
 
 def ideal_network_simulator(backend, net, shape, dt):
     """A TinySlot where the direct path applies (module doc), else None."""
-    from ..machine.networks import check_dt_for
-
     if not eligible(backend, net, shape):
         return None
-    check_dt_for(net, dt)
-    return TinySlot(net, shape)
+    check_dt_for(net, dt, backend.network_method)
+    return TinySlot(net, shape, backend.network_method)

@@ -8,7 +8,7 @@ import time
 from .. import images, library
 from ..api import run
 from ..errors import InputError
-from ..profiles import add_chip_arguments, backend_from_args
+from .chipargs import add_chip_arguments, backend_from_args
 
 
 def register(sub) -> None:

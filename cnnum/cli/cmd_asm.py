@@ -7,7 +7,7 @@ import sys
 
 from ..errors import AssemblyError
 from ..isa import assemble_file
-from ..profiles import add_chip_arguments, backend_from_args
+from .chipargs import add_chip_arguments, backend_from_args
 
 
 def register(sub) -> None:

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from .. import profiles
-from ..profile_schema import SCHEMA, TOP_LEVEL, allowed
+from ..chips import profiles
+from ..chips.schema import SCHEMA, TOP_LEVEL, allowed
 
 
 def register(sub) -> None:

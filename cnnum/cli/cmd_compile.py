@@ -6,7 +6,7 @@ import warnings
 
 
 def register(sub) -> None:
-    from ..profiles import add_chip_arguments
+    from .chipargs import add_chip_arguments
 
     p = sub.add_parser("compile", help="compile a hexapod controller to a CNN-UM program",
                        description="Turn a controller file into an ordinary .cnnasm program "

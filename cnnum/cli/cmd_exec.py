@@ -12,7 +12,7 @@ from .. import images
 from ..errors import AssemblyError, InputError
 from ..machine import Machine
 from ..machine.observe import Profiler, Tracer
-from ..profiles import add_chip_arguments, backend_from_args
+from .chipargs import add_chip_arguments, backend_from_args
 from .cmd_asm import report_assembly_error
 
 

@@ -6,7 +6,7 @@ import argparse
 
 from ..errors import AssemblyError
 from ..export.verilog import cli as verilog_cli
-from ..profiles import add_chip_arguments, backend_from_args
+from .chipargs import add_chip_arguments, backend_from_args
 from .cmd_asm import report_assembly_error
 
 

@@ -105,6 +105,12 @@ def compile_controller(cfile, chip="ideal", *, boundary: str | None = None,
     changes: list[str] = []
     sim = cfile.simulation
     dt, steps = integration(ctrl, sim.control_hz, backend.controller_step, dt)
+    if ctrl.time == "discrete" and backend.network_method != "euler":
+        note = (f"a discrete-time (v1) controller is its Euler map, and chip {backend.name} "
+                f"integrates networks with {backend.network_method}: the dynamics change "
+                "(chip ideal@1 runs the map itself)")
+        warnings.warn(note, CompileWarning, stacklevel=2)
+        changes.append(note)
     plan = Plan(tuple(ctrl.arrangement.shape), dict(ctrl.arrangement.cells),
                 *_wiring(ctrl.network), ctrl.sensor_layer, dict(ctrl.drive), dt, steps)
     _check_resources(plan, backend)
@@ -275,7 +281,7 @@ def _quantisation(plan, program, backend, dt):
 
 def fresh(backend):
     """Another instance of the same chip (profile and seed), untouched by this compile."""
-    profile = getattr(backend, "profile", None)
+    profile = backend.profile
     return backend if profile is None else backends.get(profile, seed=backend.seed)
 
 

@@ -102,7 +102,7 @@ def walk_controller_file(path, *, chip=None, chip_seed: int = 0, overrides=None,
 def _default_compile(chip, cfile) -> dict:
     """A chip without the controller's boundary (an analog array has no periodic wiring)
     walks it with zero-flux instead, as the chip-in-the-loop experiments do."""
-    from .. import profiles
+    from ..chips import profiles
 
     bounds = profiles.load(chip).resources.boundaries
     used = {lay.template.boundary.kind for lay in cfile.controller.network.layers}

@@ -1,4 +1,5 @@
-"""Atomic JSON checkpoints: plain data only (no pickled code), written every generation."""
+"""Atomic JSON checkpoints: plain data only (no pickled code), written every generation.
+What a run's checkpoint holds is :class:`cnnum.evolve.state.RunState`."""
 
 from __future__ import annotations
 
@@ -11,16 +12,15 @@ import numpy as np
 
 from ..errors import CheckpointError
 
-FORMAT = 1
 
-
-def _plain(obj):
+def plain(obj):
+    """``obj`` as JSON data: numpy arrays and scalars as lists and numbers, NaN as None."""
     if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
+        return {str(k): plain(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
+        return [plain(v) for v in obj]
     if isinstance(obj, np.ndarray):
-        return _plain(obj.tolist())
+        return plain(obj.tolist())
     if isinstance(obj, np.integer):
         return int(obj)
     if isinstance(obj, np.floating):
@@ -47,8 +47,8 @@ def write_atomic(path, text: str) -> None:
         raise
 
 
-def save(path, state: dict) -> None:
-    write_atomic(path, json.dumps(_plain({"format": FORMAT, **state}), indent=1))
+def save(path, data: dict) -> None:
+    write_atomic(path, json.dumps(plain(data), indent=1))
 
 
 def load(path) -> dict:
@@ -58,11 +58,11 @@ def load(path) -> dict:
         raise CheckpointError("no checkpoint to resume from", file=str(path)) from None
     except (OSError, ValueError) as exc:
         raise CheckpointError(f"unreadable checkpoint: {exc}", file=str(path)) from None
-    if state.get("format") != FORMAT:
-        raise CheckpointError(f"checkpoint format {state.get('format')!r}, this cnnum reads "
-                              f"{FORMAT}", file=str(path))
+    if not isinstance(state, dict):
+        raise CheckpointError("a checkpoint is a JSON object", file=str(path))
     return state
 
 
 def nan_array(values) -> np.ndarray:
     return np.array([np.nan if v is None else v for v in values], float)
+

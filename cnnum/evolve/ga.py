@@ -1,4 +1,5 @@
-"""The paper's genetic algorithm (section 5.2), as pure functions of a numpy Generator.
+"""The paper's genetic algorithm (section 5.2): pure functions of a numpy Generator, and
+:class:`GA`, the same operators behind the optimisers' ask/tell protocol.
 
 Population 30 = the elite (the 10 fittest, kept unchanged and not re-evaluated) + 10
 children of the elite (two distinct elite parents, k-point crossover with k = 3, then each
@@ -8,9 +9,12 @@ Genes and threshold lie in [-1, 1].
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
+
+from .ask_tell import Individual, Optimizer, Population
+from .checkpoint import nan_array, plain
 
 
 @dataclass(frozen=True)
@@ -81,3 +85,78 @@ def next_generation(rng, population: np.ndarray, fitness: np.ndarray, cfg: GACon
     known = np.concatenate([np.asarray(fitness, float)[order],
                             np.full(cfg.children + cfg.random, np.nan)])
     return new, known
+
+
+def stage_budget(exp, s: int) -> int:
+    """Evaluations the GA spends in stage ``s`` of ``exp`` (CMA-ES is given the same)."""
+    c = exp.ga
+    first = c.population if s == 0 else c.population - 1
+    return first + (exp.stages[s].generations - 1) * (c.children + c.random)
+
+
+def total_budget(exp) -> int:
+    return sum(stage_budget(exp, s) for s in range(len(exp.stages)))
+
+
+class GA(Optimizer):
+    """The paper's GA. The first generation is random, but for ``start`` when its fitness
+    is known (the best of the previous stage, carried on without re-evaluation). One
+    generator runs through all stages of a run: a stage continues the previous one's."""
+
+    name = "ga"
+
+    def __init__(self, cfg: GAConfig, genes: int, rng: np.random.Generator,
+                 start: Individual | None = None):
+        self.cfg, self.genes, self.rng, self.start = cfg, genes, rng, start
+        self.population: np.ndarray | None = None       # the generation told last
+        self.fitness: np.ndarray | None = None
+
+    @classmethod
+    def for_stage(cls, exp, stage, start, before):
+        rng = before.rng if before is not None else np.random.default_rng(exp.seed)
+        carried = start if start.fitness is not None else None
+        return cls(exp.ga, len(start.genes), rng, carried)
+
+    @classmethod
+    def generations(cls, exp, stage):
+        return exp.stages[stage].generations
+
+    @classmethod
+    def evaluations(cls, exp, stage):
+        return stage_budget(exp, stage)
+
+    def ask(self) -> Population:
+        if self.population is not None:
+            return Population(*next_generation(self.rng, self.population, self.fitness,
+                                               self.cfg))
+        n = self.cfg.population
+        pop = random_genomes(self.rng, n, self.genes, self.cfg)
+        fit = np.full(n, np.nan)
+        if self.start is not None:       # the carried individual replaces the first draw
+            pop[0], fit[0] = self.start.genes, self.start.fitness
+            pop[1:] = random_genomes(self.rng, n - 1, self.genes, self.cfg)
+        return Population(pop, fit)
+
+    def tell(self, genomes, fitness) -> None:
+        self.population = np.array(genomes, float)
+        self.fitness = np.array(fitness, float)
+
+    def state(self) -> dict:
+        s = self.start
+        return {"config": asdict(self.cfg), "genes": self.genes,
+                "rng": self.rng.bit_generator.state,
+                "start": None if s is None else {"genes": [float(v) for v in s.genes],
+                                                 "fitness": float(s.fitness)},
+                "population": plain(self.population), "fitness": plain(self.fitness)}
+
+    @classmethod
+    def from_state(cls, state):
+        rng = np.random.default_rng(0)
+        rng.bit_generator.state = state["rng"]
+        s = state["start"]
+        start = None if s is None else Individual(np.asarray(s["genes"], float), s["fitness"])
+        opt = cls(GAConfig(**state["config"]), state["genes"], rng, start)
+        if state["population"] is not None:
+            opt.tell(state["population"], nan_array(state["fitness"]))
+        return opt
+

@@ -18,7 +18,7 @@ from .. import __version__
 from ..errors import ExportError
 from ..isa.disasm import instruction_text
 from ..isa.image import FORMAT_VERSION
-from .common import Export, identifier, write_atomic
+from .common import Export, identifier, read_text, write_atomic
 
 NAME = "c"
 SUFFIXES = (".h",)
@@ -145,8 +145,6 @@ BYTE = re.compile(r"0[xX]([0-9a-fA-F]{1,2})")
 
 
 def read(path: Path) -> bytes:
-    from .registry import read_text
-
     return decode(read_text(path), str(path))
 
 

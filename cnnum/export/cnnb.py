@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import Export, write_atomic
+from .common import Export, read_bytes, write_atomic
 
 NAME = "cnnb"
 SUFFIXES = (".cnnb",)
@@ -20,6 +20,4 @@ def write(exp: Export, out: Path) -> list[Path]:
 
 
 def read(path: Path) -> bytes:
-    from .registry import read_bytes
-
     return read_bytes(path)

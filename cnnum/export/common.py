@@ -1,4 +1,5 @@
-"""What every export format shares: the program being exported, its chip codes, atomic writes.
+"""What every export format shares: the program being exported, its chip codes, atomic writes
+and reading files back.
 
 An :class:`Export` holds the program (as assembled for, or checked against, one chip), its
 image bytes, and, when the source is known, the template values the source asked for, so
@@ -109,6 +110,23 @@ def identifier(name: str) -> str:
 
 def signed32_hex(code: int) -> str:
     return f"{code & 0xFFFFFFFF:08x}"
+
+
+# --- reading back ---------------------------------------------------------------------------
+
+def read_bytes(path) -> bytes:
+    try:
+        return Path(path).read_bytes()
+    except OSError as exc:
+        raise ExportError(f"cannot read: {exc.strerror}", file=str(path)) from None
+
+
+def read_text(path) -> str:
+    blob = read_bytes(path)
+    try:
+        return blob.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ExportError("not a text file (not UTF-8)", file=str(path)) from None
 
 
 # --- writing atomically ---------------------------------------------------------------------

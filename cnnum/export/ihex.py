@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import ExportError
-from .common import Export, write_atomic
+from .common import Export, read_text, write_atomic
 
 NAME = "ihex"
 SUFFIXES = (".hex", ".ihex")
@@ -110,6 +110,4 @@ def _parse(line: str, origin: str, number: int):
 
 
 def read(path: Path) -> bytes:
-    from .registry import read_text
-
     return decode(read_text(path), str(path))

@@ -16,7 +16,7 @@ from pathlib import Path
 from .. import __version__
 from ..errors import ExportError
 from ..isa.image import FORMAT_VERSION
-from .common import Export, write_atomic
+from .common import Export, read_text, write_atomic
 
 NAME = "json"
 SUFFIXES = (".json",)
@@ -126,8 +126,6 @@ def _flat(value) -> bool:
 # --- reading ------------------------------------------------------------------------------
 
 def read(path: Path) -> bytes:
-    from .registry import read_text
-
     return decode(read_text(path), str(path))
 
 

@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import ExportError
 from ..isa.disasm import instruction_text, label_names
 from ..isa.image import FORMAT_VERSION
-from .common import Export, signed32_hex, write_atomic
+from .common import Export, read_text, signed32_hex, write_atomic
 
 NAME = "memh"
 SUFFIXES = (".memh",)
@@ -169,8 +169,6 @@ def image_text(exp: Export, filename: str = "image.memh") -> str:
 
 def read(path: Path) -> bytes:
     """The image bytes of an image memory file (or of ``image.memh`` in a folder)."""
-    from .registry import read_text
-
     path = Path(path)
     if path.is_dir():
         path = path / "image.memh"

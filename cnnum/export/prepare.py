@@ -63,7 +63,7 @@ def _requested(path: Path, compiled: Program) -> list:
 
 def _export(program, stem, backend, requested, source, symbols) -> Export:
     return Export(program=program, name=stem, chip=backend.name,
-                  backend_kind=getattr(backend, "kind", "ideal") or "ideal",
+                  backend_kind=backend.kind or "ideal",
                   requested=requested, source=source, symbols=symbols)
 
 

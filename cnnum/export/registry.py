@@ -42,21 +42,6 @@ def detect(path) -> str | None:
     return None
 
 
-def read_bytes(path) -> bytes:
-    try:
-        return Path(path).read_bytes()
-    except OSError as exc:
-        raise ExportError(f"cannot read: {exc.strerror}", file=str(path)) from None
-
-
-def read_text(path) -> str:
-    blob = read_bytes(path)
-    try:
-        return blob.decode("utf-8")
-    except UnicodeDecodeError:
-        raise ExportError("not a text file (not UTF-8)", file=str(path)) from None
-
-
 def image_bytes(path, format: str | None = None) -> bytes:
     """The program image an exported file holds (``format``: by suffix when None)."""
     name = get(format).NAME if format else detect(path)

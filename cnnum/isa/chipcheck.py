@@ -7,7 +7,7 @@ machine before it runs an image (errors naming the instruction or template).
 from __future__ import annotations
 
 from ..chipspec import Resources
-from .codec import LAM_LIMIT, decode
+from .codec import decode
 
 MEMORY = {"lam": ("lams", "LAMs", "lam"), "llm": ("llms", "LLMs", "llm"),
           "slot": ("template_slots", "template slots", "s")}
@@ -18,11 +18,9 @@ def memory_uses(program):
     for address, word in enumerate(program.code):
         ins, codes = decode(word)
         for op, code in zip(ins.operands, codes, strict=True):
-            kind = op.kind.name
-            if kind == "lamc" and code < LAM_LIMIT:
-                kind = "lam"
-            if kind in MEMORY:
-                yield kind, code, address
+            use = op.kind.rules.memory(code)
+            if use is not None:
+                yield (*use, address)
 
 
 def problems(program, resources: Resources, chip: str):

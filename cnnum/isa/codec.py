@@ -1,17 +1,18 @@
 """Instruction words: encode operand codes into a word, decode and check a word.
 
 Operand codes are small integers whose meaning depends on the operand kind (see the
-``operand_kinds`` of isa/instructions.yaml): memory, slot and register indices, indices into
-the image's tables (templates, networks, ports, constant pool), code addresses, integers.
+``operand_kinds`` of isa/instructions.yaml and :mod:`.operands`, which checks them): memory,
+slot and register indices, indices into the image's tables (templates, networks, ports,
+constant pool), code addresses, integers.
 """
 
 from __future__ import annotations
 
 from ..errors import ImageError
+from .operands import LAM_LIMIT, POOL_LIMIT
 from .table import Instruction, InstructionSet, instruction_set
 
-LAM_LIMIT = 128          # lamc codes below this are LAMs, from it constants
-POOL_LIMIT = 128         # constant-pool entries an 8-bit num/lamc field can reach
+__all__ = ["LAM_LIMIT", "POOL_LIMIT", "check_program", "decode", "encode", "to_signed"]
 
 
 def to_signed(code: int, bits: int) -> int:
@@ -39,7 +40,7 @@ def decode(word: int, isa: InstructionSet | None = None):
     codes = []
     for op in ins.operands:
         code = (word >> op.field.lsb) & op.field.mask
-        if op.kind.name == "int":
+        if op.kind.rules.signed:
             code = to_signed(code, op.field.width)
         codes.append(code)
         used |= op.field.mask << op.field.lsb
@@ -47,26 +48,6 @@ def decode(word: int, isa: InstructionSet | None = None):
         raise ImageError(f"{ins.mnemonic}: bits set outside its operand fields in word "
                          f"0x{word:016X}")
     return ins, tuple(codes)
-
-
-def check_operand(kind: str, code: int, program, mnemonic: str) -> str | None:
-    """Why operand ``code`` of kind ``kind`` is invalid in ``program`` (None if fine)."""
-    n = {"template": len(program.templates), "network": len(program.networks),
-         "port": len(program.ports), "num": min(len(program.pool), POOL_LIMIT),
-         "label": len(program.code) + 1}
-    if kind == "lam" and code >= LAM_LIMIT:
-        return f"LAM index {code} is over {LAM_LIMIT - 1}"
-    if kind == "lamc" and code >= LAM_LIMIT and code - LAM_LIMIT >= len(program.pool):
-        return f"constant {code - LAM_LIMIT} is not in the pool of {len(program.pool)}"
-    if kind == "bit" and code > 1:
-        return f"logic value {code}; allowed 0 or 1"
-    if kind in n and code >= n[kind]:
-        return f"{kind} {code} is not in the table of {n[kind]}"
-    if kind == "port":
-        want = "in" if mnemonic == "IN" else "out"
-        if program.ports[code].direction != want:
-            return f"port {program.ports[code].name} is an {program.ports[code].direction}put port"
-    return None
 
 
 def check_program(program, origin: str = "<image>") -> None:
@@ -90,7 +71,7 @@ def check_program(program, origin: str = "<image>") -> None:
         except ImageError as exc:
             raise ImageError(f"word {address}: {exc.message}", file=origin) from None
         for op, code in zip(ins.operands, codes, strict=True):
-            problem = check_operand(op.kind.name, code, program, ins.mnemonic)
+            problem = op.kind.rules.check(code, program, ins.mnemonic)
             if problem:
                 raise ImageError(f"word {address} ({ins.mnemonic}): {problem}", file=origin)
     for name, address in program.symbols.items():

@@ -2,15 +2,11 @@
 
 from __future__ import annotations
 
-from .codec import LAM_LIMIT, decode
+from .codec import decode
 from .image import Program
+from .operands import label_names, number
 
 DEFAULT_TOL = 1e-3
-
-
-def number(v: float) -> str:
-    """A float as text that reads back to exactly the same float."""
-    return repr(float(v))
 
 
 def disassemble(program: Program, origin: str = "") -> str:
@@ -59,20 +55,13 @@ def template_block(t) -> list[str]:
             f"    time: {time}", ".end"]
 
 
-def label_names(p: Program) -> dict[int, list[str]]:
-    names: dict[int, list[str]] = {}
-    for name, address in p.symbols.items():
-        names.setdefault(address, []).append(name)
-    return names
-
-
 def code_lines(p: Program) -> list[str]:
     labels = label_names(p)
     targets = {}
     for word in p.code:
         ins, codes = decode(word)
         for op, code in zip(ins.operands, codes, strict=True):
-            if op.kind.name == "label" and code not in labels:
+            if op.kind.rules.address and code not in labels:
                 targets[code] = [f"L{code}"]
     labels.update(targets)
     out = []
@@ -86,24 +75,6 @@ def code_lines(p: Program) -> list[str]:
 def instruction_text(p: Program, word: int, labels=None) -> str:
     """One instruction as source text, e.g. ``RUN s0, lam0, 0.0, lam1, auto``."""
     ins, codes = decode(word)
-    ops = [operand_text(p, op, code, labels) for op, code in zip(ins.operands, codes, strict=True)]
+    ops = [op.kind.rules.format(code, p, op, labels)
+           for op, code in zip(ins.operands, codes, strict=True)]
     return ins.mnemonic + (" " + ", ".join(ops) if ops else "")
-
-
-def operand_text(p: Program, op, code: int, labels=None) -> str:
-    kind = op.kind.name
-    if kind == "lamc":
-        return f"lam{code}" if code < LAM_LIMIT else number(p.pool[code - LAM_LIMIT])
-    if kind == "num":
-        v = p.pool[code]
-        return "auto" if op.name == "time" and v == 0 else number(v)
-    if kind == "label":
-        names = (labels or label_names(p)).get(code)
-        return names[0] if names else f"L{code}"
-    simple = {"lam": "lam", "llm": "llm", "slot": "s", "reg": "r"}
-    if kind in simple:
-        return f"{simple[kind]}{code}"
-    tables = {"template": p.templates, "network": p.networks, "port": p.ports}
-    if kind in tables:
-        return tables[kind][code].name
-    return str(code)   # layer, bit, count, int

@@ -6,16 +6,17 @@ reference page) asks :func:`instruction_set` instead of hard-coding them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache
 
 from .. import data, yamlio
 from ..errors import IsaError
+from .costs import FORMULAS
+from .operands import KINDS, Kind
 
 # The operand kinds and costs the toolchain knows how to handle; the table may use only these.
-KNOWN_KINDS = {"lam", "llm", "lamc", "slot", "reg", "port", "template", "network", "layer",
-               "num", "bit", "label", "count", "int"}
-KNOWN_COSTS = {"none", "template_load", "transient", "logic_op", "io"}
+KNOWN_KINDS = set(KINDS)
+KNOWN_COSTS = set(FORMULAS)
 TOP_KEYS = {"isa", "version", "word_bits", "fields", "operand_kinds", "costs", "groups",
             "instructions"}
 INSTRUCTION_KEYS = {"mnemonic", "opcode", "group", "cost", "operands", "doc"}
@@ -39,6 +40,7 @@ class OperandKind:
     bits: int
     syntax: str
     doc: str
+    rules: Kind = field(compare=False, repr=False)   # how it is encoded, checked, bound, shown
 
 
 @dataclass(frozen=True)
@@ -168,7 +170,7 @@ def _kinds(doc, spec) -> dict[str, OperandKind]:
             raise doc.error(IsaError, "an operand kind is {bits, syntax, doc}", *path)
         kinds[name] = OperandKind(name, _int(doc, k["bits"], 1, 64, *path, "bits"),
                                   _text(doc, k["syntax"], *path, "syntax"),
-                                  _text(doc, k["doc"], *path, "doc"))
+                                  _text(doc, k["doc"], *path, "doc"), KINDS[name])
     return kinds
 
 

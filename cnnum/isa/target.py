@@ -1,7 +1,7 @@
 """What an image records about its target chip: name, profile version, coefficient precision.
 
-Coded against the Backend interface only: a fixed-point backend is recognised by its kind
-and its template fraction bits, wherever its profile keeps them.
+Coded against the Backend interface only: the profile's version (1 for a bare model) and
+the backend's declared ``coefficient_format``.
 """
 
 from __future__ import annotations
@@ -18,29 +18,15 @@ def backend_for(chip, seed: int = 0):
     return backends.get(chip if chip is not None else "ideal", seed=seed)
 
 
-def _lookup(backend, *names):
-    """The first attribute found on the backend, its params or its profile."""
-    holders = [backend, getattr(backend, "params", None), getattr(backend, "profile", None),
-               getattr(getattr(backend, "profile", None), "params", None)]
-    for holder in holders:
-        for name in names:
-            value = holder.get(name) if isinstance(holder, dict) else getattr(holder, name, None)
-            if value is not None:
-                return value
-    return None
-
-
 def version(backend) -> int:
-    v = _lookup(backend, "version", "profile_version")
+    v = None if backend.profile is None else backend.profile.version
     return int(v) if isinstance(v, int) and 0 <= v < 65536 else 1
 
 
 def coefficient_format(backend) -> tuple[str, int]:
     """('f64', 0) for float chips; ('q32', fraction bits) for fixed-point chips."""
-    if getattr(backend, "kind", "") != "fixed":
-        return "f64", 0
-    frac = _lookup(backend, "template_frac")
-    if not isinstance(frac, int) or not 0 <= frac <= 30:
+    fmt, frac = backend.coefficient_format
+    if fmt != "q32" or not isinstance(frac, int) or not 0 <= frac <= 30:
         return "f64", 0
     return "q32", frac
 

@@ -1,4 +1,11 @@
-"""Small networks (a few cells per layer) with per-cell coefficients, in one call per run.
+"""Small networks (a few cells per layer, the hexapod's controllers), one call per run.
+
+Two kernel families over the same flat tables:
+- uniform coefficients (the ideal model, :class:`cnnum.tinynet.TinySimulator`): Euler or
+  RK4 steps of every layer, and a whole control tick (sensors in, outputs gathered) in one
+  call (``tick``);
+- per-cell coefficients, FSR, counter-based noise (the analog chip, ``small_fsr_run``).
+
 
 The hexapod's controllers are two or three layers of six cells. At that size a general
 kernel's cost is all per call, so this one takes a whole network run (``nsteps`` Euler(-
@@ -87,4 +94,124 @@ def fold_input(u, B, z, table, fill, out):
         out[c] = acc
 
 
-__all__ = ["fold_input", "small_fsr_run", "unit_noise"]
+# --- uniform coefficients: the ideal model's small networks -------------------------
+
+@jit()
+def gather(values, table, fill, kernel, out):
+    """out[c] = sum_n kernel[n] * values[table[c, n]] (fill for index -1), zeros skipped."""
+    for c in range(table.shape[0]):
+        s = 0.0
+        for n in range(table.shape[1]):
+            w = kernel[n]
+            if w != 0.0:
+                t = table[c, n]
+                s += w * (fill if t < 0 else values[t])
+        out[c] = s
+
+
+@jit()
+def derivative(x, g, K, dst, src, tables, fills, k):
+    """k = dx/dt = -x + g + sum of the feedback terms on y = clip(x, -1, 1)."""
+    n_layers, n_cells = x.shape
+    for q in range(n_layers):
+        for c in range(n_cells):
+            k[q, c] = g[q, c] - x[q, c]
+    for t in range(K.shape[0]):
+        q = dst[t]
+        p = src[t]
+        table = tables[q]
+        for n in range(K.shape[1]):
+            w = K[t, n]
+            if w != 0.0:
+                for c in range(n_cells):
+                    idx = table[c, n]
+                    if idx < 0:
+                        k[q, c] += w * fills[q]
+                    else:
+                        v = x[p, idx]
+                        k[q, c] += w * (1.0 if v > 1.0 else (-1.0 if v < -1.0 else v))
+
+
+@jit()
+def euler_advance(x, g, K, dst, src, tables, fills, fsr, dt, nsteps):
+    """Advance states x (layers, cells) in place by ``nsteps`` Euler steps of ``dt``."""
+    n_layers, n_cells = x.shape
+    k1 = np.empty_like(x)
+    for _ in range(nsteps):
+        derivative(x, g, K, dst, src, tables, fills, k1)
+        for q in range(n_layers):
+            for c in range(n_cells):
+                v = x[q, c] + dt * k1[q, c]
+                if fsr[q]:
+                    v = 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
+                x[q, c] = v
+
+
+@jit()
+def rk4_advance(x, g, K, dst, src, tables, fills, fsr, dt, nsteps):
+    """``nsteps`` classical RK4 steps of dt (FSR layers clipped after each whole step, as
+    cnnum.network does): the ideal model's continuous-time integrator."""
+    k1 = np.empty_like(x)
+    k2 = np.empty_like(x)
+    k3 = np.empty_like(x)
+    k4 = np.empty_like(x)
+    xs = np.empty_like(x)
+    n_layers, n_cells = x.shape
+    for _ in range(nsteps):
+        derivative(x, g, K, dst, src, tables, fills, k1)
+        for q in range(n_layers):
+            for c in range(n_cells):
+                xs[q, c] = x[q, c] + 0.5 * dt * k1[q, c]
+        derivative(xs, g, K, dst, src, tables, fills, k2)
+        for q in range(n_layers):
+            for c in range(n_cells):
+                xs[q, c] = x[q, c] + 0.5 * dt * k2[q, c]
+        derivative(xs, g, K, dst, src, tables, fills, k3)
+        for q in range(n_layers):
+            for c in range(n_cells):
+                xs[q, c] = x[q, c] + dt * k3[q, c]
+        derivative(xs, g, K, dst, src, tables, fills, k4)
+        for q in range(n_layers):
+            for c in range(n_cells):
+                v = x[q, c] + dt / 6.0 * (k1[q, c] + 2.0 * k2[q, c] + 2.0 * k3[q, c]
+                                          + k4[q, c])
+                if fsr[q]:
+                    v = 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
+                x[q, c] = v
+
+
+@jit()
+def tick(x, u, g, bias, Kc, cdst, csrc, K, dst, src, tables, fills, fsr, dt, nsteps,
+          sensors, sensor_layer, cells, out_layers, gains, out, rk4):
+    """One control tick in one call: scatter the sensors into the sensor layer's input,
+    fold the input terms into g, advance, gather the driven layers' outputs (x gains)."""
+    n_layers, n_cells = x.shape
+    if sensor_layer >= 0:
+        for i in range(cells.size):
+            u[sensor_layer, cells[i]] = sensors[i]
+    for q in range(n_layers):
+        for c in range(n_cells):
+            g[q, c] = bias[q, c]
+    for t in range(Kc.shape[0]):
+        d = cdst[t]
+        s = csrc[t]
+        table = tables[s]
+        for c in range(n_cells):
+            acc = 0.0
+            for n in range(Kc.shape[1]):
+                w = Kc[t, n]
+                if w != 0.0:
+                    idx = table[c, n]
+                    acc += w * (fills[s] if idx < 0 else u[s, idx])
+            g[d, c] += acc
+    if rk4:
+        rk4_advance(x, g, K, dst, src, tables, fills, fsr, dt, nsteps)
+    else:
+        euler_advance(x, g, K, dst, src, tables, fills, fsr, dt, nsteps)
+    m = cells.size
+    for k in range(out_layers.size):
+        q = out_layers[k]
+        for i in range(m):
+            v = x[q, cells[i]]
+            v = 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
+            out[k * m + i] = gains[k] * v

@@ -20,9 +20,8 @@ from ..isa import chipcheck
 from ..isa.codec import LAM_LIMIT, decode
 from ..isa.disasm import instruction_text
 from ..isa.image import Program, read_image
-from .ops import Operations
+from .ops import HALT, YIELD, Operations
 
-HALT, YIELD = -1, -2
 MAX_CELLS = 1 << 24   # a 4096x4096 array; every LAM of it is 128 MiB of float64
 STATUS = {HALT: "halt", YIELD: "yield"}
 
@@ -56,8 +55,7 @@ class Machine(Operations):
             raise MachineError(f"expected an assembled Program, got {type(program).__name__}")
         self.program = program
         self.backend = backends.get(chip, seed=seed)
-        if hasattr(self.backend, "auto_io"):
-            self.backend.auto_io = False   # values stay on chip; IN/OUT do the DAC/ADC
+        self.backend.auto_io = False   # values stay on chip; IN/OUT do the DAC/ADC
         if check_target:
             self.check_target()
         self.check_chip()
@@ -119,20 +117,8 @@ class Machine(Operations):
         return ops
 
     def operand(self, op, code: int):
-        kind = op.kind.name
-        if kind == "lamc":
-            if code < LAM_LIMIT:
-                return (False, code)
-            return (True, self.program.pool[code - LAM_LIMIT])
-        if kind == "num":
-            return self.program.pool[code]
-        if kind == "template":
-            return self.program.templates[code]
-        if kind == "network":
-            return self.program.networks[code]
-        if kind == "port":
-            return self.program.ports[code]
-        return code
+        """What the handler is given for an operand: its kind decides (cnnum.isa.operands)."""
+        return op.kind.rules.bind(code, self.program)
 
     def text(self, address: int) -> str:
         """The instruction at ``address`` as source text."""

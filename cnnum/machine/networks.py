@@ -4,26 +4,20 @@ A network slot keeps its layers' states between runs: a robot controller's CNNs 
 few Euler steps per control tick and carry on from there at the next tick.
 
 On the ideal backends the slot is a :class:`cnnum.network.NetworkSimulator` (all layers in
-one compiled kernel). A backend may offer its own ``network_simulator(network, shape, dt)``
-(returning None where it declines a network); otherwise every layer is stepped through
-``backend.run`` one step at a time, all layers reading the outputs of the previous step:
-the same forward-Euler scheme as the simulator.
+one compiled kernel). A backend's ``network_simulator(network, shape, dt)`` may give its
+own slot (None, the default, where it declines a network); otherwise every layer is
+stepped through ``backend.run`` one step at a time, all layers reading the outputs of the
+previous step: the same forward-Euler scheme as the simulator.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..backends.ideal_network import check_dt_for
 from ..errors import MachineError
 from ..network import Layer, Network
-from ..stability import check_dt
 from .fastnet import SMALL, SmallNetwork
-
-
-def check_dt_for(net: Network, dt: float) -> None:
-    for d, s, k in net.dynamic:
-        if d == s:
-            check_dt(k, dt, "euler", f"layer {net.names[d]!r}")
 
 
 def build_network(program, spec) -> Network:
@@ -45,16 +39,17 @@ def network_slot(machine, spec):
 def make_slot(backend, net, shape, dt):
     """The network slot a backend gives ``net`` on an array of ``shape`` at step ``dt``:
     its own simulator where it has one, else the ideal fast paths or per-layer stepping."""
-    custom = getattr(backend, "network_simulator", None)
-    inner = None if custom is None else custom(net, shape, dt)
+    inner = backend.network_simulator(net, shape, dt)
     if inner is not None:   # a backend's simulator may decline a network (returns None)
         return CheckedSlot(inner, net, dt)
-    if backend.kind == "ideal" and hasattr(backend, "dtype"):
-        check_dt_for(net, dt)
-        if shape[0] * shape[1] <= SMALL and all(np.isscalar(lay.template.z) for lay in net.layers):
+    if backend.kind == "ideal":
+        method = backend.network_method
+        check_dt_for(net, dt, method)
+        if method == "euler" and shape[0] * shape[1] <= SMALL \
+                and all(np.isscalar(lay.template.z) for lay in net.layers):
             return CheckedSlot(SmallNetwork(net, shape, backend.dtype), net, dt)
         dtype = "float32" if backend.dtype == np.float32 else "float64"
-        return CheckedSlot(SimulatorSlot(net.simulator(shape, dtype), net), net, dt)
+        return CheckedSlot(SimulatorSlot(net.simulator(shape, dtype), net, method), net, dt)
     return CheckedSlot(SteppedSlot(backend, net, shape, dt), net, dt)
 
 
@@ -96,9 +91,10 @@ class CheckedSlot:
 
 
 class SimulatorSlot:
-    def __init__(self, sim, net):
+    def __init__(self, sim, net, method: str = "euler"):
         self.sim = sim
         self.names = net.names
+        self.method = method
 
     def set_input(self, index, values):
         self.sim.set_input(self.names[index], values)
@@ -110,7 +106,7 @@ class SimulatorSlot:
         return self.sim.output(self.names[index])
 
     def advance(self, steps, dt):
-        self.sim.advance(steps=steps, dt=dt)
+        self.sim.advance(steps=steps, dt=dt, method=self.method)
 
 
 class SteppedSlot:

@@ -1,19 +1,42 @@
 """What each instruction does: one ``op_<mnemonic>`` method per entry of the table.
 
 Every handler takes the program counter and its decoded operands and returns the next
-program counter. Array operations go through the backend (transients, memory store and
-recall, DAC/ADC) and add their cost from the chip's timing model to ``chip_time``.
+program counter (HALT or YIELD, both negative, stop the dispatch loop). Array operations
+go through the backend (transients, memory store and recall, DAC/ADC) and end in
+:meth:`~Operations.charged`, which charges the cost the table gives the instruction (as
+py65's ``step()`` charges the cycles of its opcode table), priced by
+:mod:`cnnum.isa.costs` from what the handler measured where the price depends on it.
 """
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 
 from ..errors import MachineError
+from ..isa.codec import decode
+from ..isa.costs import FORMULAS
 from .networks import network_slot
+
+HALT, YIELD = -1, -2   # next addresses that stop the dispatch loop: run() says which
 
 
 class Operations:
+    # --- chip time ---------------------------------------------------------------------
+
+    @cached_property
+    def cost_at(self) -> list:
+        """The cost formula of the instruction at every address, from the table."""
+        return [FORMULAS[decode(word)[0].cost] for word in self.program.code]
+
+    def charged(self, pc: int, measured=None) -> int:
+        """Charge the table cost of the instruction at ``pc`` (``measured``: the run-time
+        quantity its cost depends on, see cnnum.isa.costs); go on to the next one. The
+        one place that charges chip time."""
+        self.cost_at[pc](self, measured)
+        return pc + 1
+
     # --- memories ------------------------------------------------------------------------
 
     def need_shape(self) -> tuple[int, int]:
@@ -46,9 +69,9 @@ class Operations:
             raise MachineError(f"llm{i} is read before anything was written to it")
         return bits
 
-    def logic(self, dst, bits) -> None:
+    def logic(self, pc, dst, bits) -> int:
         self.llms[dst] = bits
-        self.chip_time += self.backend.timing.logic_op_s
+        return self.charged(pc)
 
     def slot(self, s: int, want: str):
         content = self.slots[s]
@@ -65,11 +88,11 @@ class Operations:
         return pc + 1
 
     def op_halt(self, pc):
-        return -1
+        return HALT
 
     def op_yield(self, pc):
         self.pc = pc + 1
-        return -2
+        return YIELD
 
     def op_jmp(self, pc, target):
         return target
@@ -119,135 +142,107 @@ class Operations:
 
     def op_loadt(self, pc, s, template):
         self.slots[s] = self.backend.load(template)
-        self.chip_time += self.backend.timing.template_load_s
-        return pc + 1
+        return self.charged(pc, 1)
 
     def op_loadn(self, pc, s, network):
         self.slots[s] = network_slot(self, network)
-        self.chip_time += self.backend.timing.template_load_s * len(network.layers)
-        return pc + 1
+        return self.charged(pc, len(network.layers))
 
     def transient(self, s, u, x0, dst, time, tol):
         template = self.slot(s, "template")
         result = self.backend.run(template, self.source(u), self.source(x0),
                                   t_end=time or None, dt=self.dt, tol=tol)
         self.write_lam(dst, result.output)
-        self.chip_time += (result.chip_time if result.chip_time is not None
-                           else self.backend.chip_time(result))
         return result
 
     def op_run(self, pc, s, u, x0, dst, time):
-        self.transient(s, u, x0, dst, time, None)
-        return pc + 1
+        return self.charged(pc, self.transient(s, u, x0, dst, time, None))
 
     def op_runs(self, pc, s, u, x0, dst, time):
-        self.flag = bool(self.transient(s, u, x0, dst, time, self.program.tol).settled)
-        return pc + 1
+        result = self.transient(s, u, x0, dst, time, self.program.tol)
+        self.flag = bool(result.settled)
+        return self.charged(pc, result)
 
     def op_nin(self, pc, s, layer, src):
         self.slot(s, "network").set_input(layer, self.source(src))
-        self.chip_time += self.backend.timing.logic_op_s
-        return pc + 1
+        return self.charged(pc)
 
     def op_nstate(self, pc, s, layer, src):
         self.slot(s, "network").set_state(layer, self.source(src))
-        self.chip_time += self.backend.timing.logic_op_s
-        return pc + 1
+        return self.charged(pc)
 
     def op_nrun(self, pc, s, time):
         net = self.slot(s, "network")
-        timing = self.backend.timing
-        self.chip_time += timing.transient(net.advance(time))
-        iterations = getattr(timing, "iterations", None)
-        if iterations is not None:
-            self.chip_time += iterations(net.last_steps, net.cells)
-        return pc + 1
+        tau = net.advance(time)
+        return self.charged(pc, (tau, net.last_steps, net.cells))
 
     def op_nout(self, pc, dst, s, layer):
         self.write_lam(dst, self.slot(s, "network").output(layer))
-        self.chip_time += self.backend.timing.logic_op_s
-        return pc + 1
+        return self.charged(pc)
 
     # --- conversion, logic, memory -------------------------------------------------------
 
     def op_thresh(self, pc, dst, src, level):
-        self.logic(dst, self.read_lam(src) > level)
-        return pc + 1
+        return self.logic(pc, dst, self.read_lam(src) > level)
 
     def op_tolam(self, pc, dst, src):
         self.write_lam(dst, np.where(self.read_llm(src), 1.0, -1.0))
-        self.chip_time += self.backend.timing.logic_op_s
-        return pc + 1
+        return self.charged(pc)
 
     def op_and(self, pc, dst, p, q):
-        self.logic(dst, self.read_llm(p) & self.read_llm(q))
-        return pc + 1
+        return self.logic(pc, dst, self.read_llm(p) & self.read_llm(q))
 
     def op_or(self, pc, dst, p, q):
-        self.logic(dst, self.read_llm(p) | self.read_llm(q))
-        return pc + 1
+        return self.logic(pc, dst, self.read_llm(p) | self.read_llm(q))
 
     def op_xor(self, pc, dst, p, q):
-        self.logic(dst, self.read_llm(p) ^ self.read_llm(q))
-        return pc + 1
+        return self.logic(pc, dst, self.read_llm(p) ^ self.read_llm(q))
 
     def op_andn(self, pc, dst, p, q):
-        self.logic(dst, self.read_llm(p) & ~self.read_llm(q))
-        return pc + 1
+        return self.logic(pc, dst, self.read_llm(p) & ~self.read_llm(q))
 
     def op_not(self, pc, dst, src):
-        self.logic(dst, ~self.read_llm(src))
-        return pc + 1
+        return self.logic(pc, dst, ~self.read_llm(src))
 
     def op_movm(self, pc, dst, src):
-        self.logic(dst, self.read_llm(src).copy())
-        return pc + 1
+        return self.logic(pc, dst, self.read_llm(src).copy())
 
     def op_fillm(self, pc, dst, value):
-        self.logic(dst, np.full(self.need_shape(), bool(value)))
-        return pc + 1
+        return self.logic(pc, dst, np.full(self.need_shape(), bool(value)))
 
     def op_movl(self, pc, dst, src):
         self.write_lam(dst, self.source(src))
-        self.chip_time += self.backend.timing.logic_op_s
-        return pc + 1
+        return self.charged(pc)
 
     def op_scale(self, pc, dst, src, gain, offset):
         self.write_lam(dst, gain * self.read_lam(src) + offset)
-        self.chip_time += self.backend.timing.logic_op_s
-        return pc + 1
+        return self.charged(pc)
 
     def op_addl(self, pc, dst, p, q):
         self.write_lam(dst, self.source(p) + self.source(q))
-        self.chip_time += self.backend.timing.logic_op_s
-        return pc + 1
+        return self.charged(pc)
 
     # --- global tests ------------------------------------------------------------------
 
-    def test(self, value: bool) -> None:
+    def test(self, pc, value: bool) -> int:
         self.flag = bool(value)
-        self.chip_time += self.backend.timing.logic_op_s
+        return self.charged(pc)
 
     def op_twhite(self, pc, src):
-        self.test(not self.read_llm(src).any())
-        return pc + 1
+        return self.test(pc, not self.read_llm(src).any())
 
     def op_tblack(self, pc, src):
-        self.test(self.read_llm(src).all())
-        return pc + 1
+        return self.test(pc, self.read_llm(src).all())
 
     def op_teqm(self, pc, p, q):
-        self.test(np.array_equal(self.read_llm(p), self.read_llm(q)))
-        return pc + 1
+        return self.test(pc, np.array_equal(self.read_llm(p), self.read_llm(q)))
 
     def op_teql(self, pc, p, q, tol):
-        self.test(np.max(np.abs(self.read_lam(p) - self.read_lam(q))) <= tol)
-        return pc + 1
+        return self.test(pc, np.max(np.abs(self.read_lam(p) - self.read_lam(q))) <= tol)
 
     def op_count(self, pc, dst, src):
         self.regs[dst] = int(np.count_nonzero(self.read_llm(src)))
-        self.chip_time += self.backend.timing.logic_op_s
-        return pc + 1
+        return self.charged(pc)
 
     # --- input and output --------------------------------------------------------------
 
@@ -264,8 +259,7 @@ class Operations:
         else:
             self.fit_picture(port.name, values.shape)
         self.write_lam(dst, self.backend.io_in(values))
-        self.chip_time += self.backend.timing.transfer(values.size)
-        return pc + 1
+        return self.charged(pc, values.size)
 
     def fit_picture(self, name, shape) -> None:
         chip = self.backend.resources.array_shape
@@ -281,8 +275,7 @@ class Operations:
     def op_out(self, pc, port, src):
         values = self.backend.io_out(self.read_lam(src))
         self.outputs[port.name] = values.ravel() if port.kind == "vector" else values
-        self.chip_time += self.backend.timing.transfer(values.size)
-        return pc + 1
+        return self.charged(pc, values.size)
 
     def op_outr(self, pc, port, src):
         held = self.outputs.get(port.name)

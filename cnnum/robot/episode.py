@@ -21,10 +21,10 @@ from typing import Protocol
 
 import numpy as np
 
+from ..tinynet import TinySimulator
 from .config import Simulation
 from .controller import Controller, integration
 from .files import controller_from_data
-from .tinycnn import TinySimulator
 from .world import Motors, axis_distance, build, physics_record, pose
 
 

@@ -16,8 +16,9 @@ from pathlib import Path
 
 import yaml
 
+from ..errors import SweepError
 from ..parallel import make_executor
-from .spec import SweepError, SweepSpec
+from .spec import SweepSpec
 from .workloads import build
 
 RESULTS = "results.csv"

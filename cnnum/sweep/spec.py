@@ -122,7 +122,7 @@ def _seeds(doc, seeds) -> list[int]:
 
 def _check_profiles(doc, spec: SweepSpec) -> None:
     """Every grid point must be a valid profile: fail before anything runs."""
-    from .. import profiles
+    from ..chips import profiles
 
     workload_axes = {a for a in spec.grid if "." not in a}
     for point in spec.points():

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from .. import api, backends, library
-from ..errors import CnnumError, did_you_mean
+from ..errors import CnnumError, SweepError, did_you_mean
 
 WORKLOADS: dict[str, type] = {}
 
@@ -25,8 +25,6 @@ def workload(cls):
 
 def check_workload(cls, doc, spec) -> None:
     """Unknown keys, then the workload's own validation (its constructor), located."""
-    from .spec import SweepError
-
     for key in spec:
         if key not in cls.KEYS:
             raise doc.error(SweepError, f"unknown key {key!r}"
@@ -40,8 +38,6 @@ def check_workload(cls, doc, spec) -> None:
 
 def load_libraries(files, field="library") -> None:
     """Extra template library files (``library:`` key), loaded once per process."""
-    from .spec import SweepError
-
     if files is None:
         return
     if isinstance(files, str):
@@ -113,8 +109,6 @@ class TemplatesWorkload:
         check_workload(cls, doc, spec)
 
     def __init__(self, spec: dict):
-        from .spec import SweepError
-
         load_libraries(spec.get("library"))
         names = spec.get("templates", "binary")
         if names == "binary":

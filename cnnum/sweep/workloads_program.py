@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import backends, data, images
-from ..errors import CnnumError
+from ..errors import CnnumError, SweepError
 from .workloads import check_workload, workload
 
 DEFAULT_PICTURES = {"camera": "objects", "mask": "objects", "marker": "objects_marker"}
@@ -77,8 +77,6 @@ class ProgramWorkload:
         check_workload(cls, doc, spec)
 
     def __init__(self, spec: dict):
-        from .spec import SweepError
-
         entries = spec.get("programs")
         if not isinstance(entries, list) or not entries:
             raise SweepError("must be a list of programs (names, paths or "
@@ -94,7 +92,6 @@ class ProgramWorkload:
 
     def _entry(self, entry, k) -> dict:
         from ..isa import assemble_file
-        from .spec import SweepError
 
         if isinstance(entry, str):
             entry = {"program": entry}
@@ -135,8 +132,6 @@ class ProgramWorkload:
 
     @staticmethod
     def _picture(name, port, field):
-        from .spec import SweepError
-
         if port.kind != "picture":
             try:
                 return np.atleast_1d(np.asarray(name, dtype=float)).ravel()

@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import backends, data
-from ..errors import CnnumError
+from ..errors import CnnumError, SweepError
 from ..robot.episode import walk
 from .workloads import check_workload, workload
 
@@ -56,8 +56,7 @@ class ChipBrain:
 
         net, shape = ctrl.network, tuple(ctrl.arrangement.shape)
         self.backend = backend
-        if hasattr(backend, "auto_io"):
-            backend.auto_io = False        # values stay on chip; io_in/io_out are explicit
+        backend.auto_io = False            # values stay on chip; io_in/io_out are explicit
         self.dt = ctrl.dt(control_hz)
         self.steps = ctrl.euler_steps
         try:
@@ -114,7 +113,7 @@ def _program_brain(w, seed, chip, overrides, chip_seed):
     CNN-UM program in closed loop (cnnum.compile.brain), one machine per walk."""
     import warnings
 
-    from .. import profiles
+    from ..chips import profiles
     from ..compile import CompileWarning, compile_controller
     from ..compile.brain import ProgramController
     from ..compile.harness import from_controller_file
@@ -156,7 +155,6 @@ class WalkWorkload:
 
     def __init__(self, spec: dict):
         from ..robot.files import load_controller_file
-        from .spec import SweepError
 
         name = spec.get("controller")
         if not isinstance(name, str):

@@ -1,10 +1,10 @@
 """CMA-ES over a template's coefficients against many chip instances, and its output file.
 
-The optimiser only asks and tells (pycma); candidates are scored by the pure
+The optimiser is evolution's CMA-ES (:class:`cnnum.evolve.optimizers.CMAES`, pycma behind
+ask/tell), minimising by telling the negated objective; candidates are scored by the pure
 :func:`cnnum.tune.objective.score` on an executor from :mod:`cnnum.parallel`, so the
-result does not depend on where they ran. CMA-ES draws from numpy's global generator,
-seeded from ``seed`` (``seed + 1``: pycma reads 0 as "from the clock"): the same seed and
-settings give the same tuned template.
+result does not depend on where they ran. The same seed and settings give the same tuned
+template.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import yaml
 
 from .. import __version__, library
 from ..errors import TuneError
+from ..evolve.optimizers import CMAES
 from ..parallel import make_executor
 from .objective import Objective, score
 
@@ -45,32 +46,27 @@ def tune(objective: Objective, *, budget: int = 120, seed: int = 0, sigma: float
     """Minimise ``objective`` from the original coefficients with at most ``budget``
     evaluations (the original's own evaluation included). ``sigma``: the initial step,
     relative to each coefficient's size (at least 0.5)."""
-    import cma
-
     if budget < 2:
         raise TuneError(f"budget must be at least 2 evaluations, got {budget}",
                         field="--budget")
     x0 = objective.start()
-    coef = objective.coef_range()
-    opts = {"seed": int(seed) + 1, "verbose": -9, "CMA_stds": np.maximum(np.abs(x0), 0.5),
-            "bounds": list(coef) if coef else [None, None]}
-    if popsize:
-        opts["popsize"] = int(popsize)
-    es = cma.CMAEvolutionStrategy(x0.tolist(), sigma, opts)
+    es = CMAES(x0, sigma, seed=seed, popsize=popsize, bounds=objective.coef_range(),
+               options={"CMA_stds": np.maximum(np.abs(x0), 0.5)})
     start = score(objective, x0)
     best_x, best, evals, history = x0.copy(), start, 1, []
     with make_executor(workers, scheduler) as pool:
         while evals + es.popsize <= budget:
-            xs = es.ask()
-            futures = [pool.submit(score, objective, np.asarray(x)) for x in xs]
+            xs = es.ask().genomes
+            futures = [pool.submit(score, objective, x) for x in xs]
             scores = [f.result() for f in futures]
-            es.tell(xs, [s["objective"] for s in scores])
+            objective_values = np.array([s["objective"] for s in scores])
+            es.tell(xs, -objective_values)              # CMAES maximises
             evals += len(xs)
-            for x, s in zip(xs, scores):
+            for x, s in zip(xs, scores, strict=True):
                 if s["objective"] < best["objective"]:
-                    best_x, best = np.asarray(x, float).copy(), s
+                    best_x, best = x.copy(), s
             history.append(dict(evaluations=evals, best=best["objective"],
-                                mean=float(np.mean([s["objective"] for s in scores]))))
+                                mean=float(np.mean(objective_values))))
             if progress:
                 progress(history[-1])
     return TuneResult(objective, best_x, start, best, evals, history, seed, sigma)

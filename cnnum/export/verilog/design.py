@@ -16,7 +16,7 @@ import numpy as np
 from ... import backends
 from ... import fixedpoint as fx
 from ...errors import ExportError
-from ...robot.tinycnn import neighbour_table
+from ...kernels.padding import neighbour_table
 
 
 @dataclass(frozen=True)
@@ -60,7 +60,7 @@ class Design:
 
 
 def fixed_backend(chip, seed: int = 0):
-    backend = chip if hasattr(chip, "kind") else backends.get(chip, seed=seed)
+    backend = backends.get(chip, seed=seed)     # a Backend comes back as it is
     if backend.kind != "fixed":
         raise ExportError(f"the verilog export needs a fixed-point chip (e.g. castle12); "
                           f"{backend.name} is {backend.kind}", field="chip")
@@ -94,8 +94,7 @@ def design_from_controller(ctrl, backend, control_hz: float, seed: int = 0,
     return Design(name, fmt, dt, tuple(ctrl.arrangement.shape), layers,
                   tuple(int(c) for c in ctrl.arrangement.index), sensor, (idx[li], idx[le]),
                   (float(gi), float(ge)), int(ctrl.euler_steps), backend.name,
-                  int(getattr(backend.profile, "version", 1)) if hasattr(backend, "profile")
-                  else 1)
+                  int(backend.profile.version) if backend.profile is not None else 1)
 
 
 def _layer(lay, q, net, backend, dt, shape, x0) -> LayerRTL:

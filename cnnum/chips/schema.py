@@ -68,6 +68,9 @@ SCHEMA = {
     "ideal": {
         "dtype": Field("choice", "float64", choices=("float64", "float32"),
                        doc="float precision"),
+        "network_method": Field("choice", "euler", choices=("euler", "rk4"),
+                                doc="integrator of network runs (LOADN/NRUN): euler (v1) "
+                                "or rk4 (v2: the continuous-time reference)"),
     },
     "fixed": {
         "state_bits": _i(12, 3, 16, "bits of a state (sign, one integer bit, fraction)"),

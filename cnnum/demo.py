@@ -101,8 +101,8 @@ def walk_section(out: Path, options: dict) -> list[str]:
     from .compile.walk import bundled_controller, walk_controller_file
 
     seconds = options.get("seconds", 20.0)
-    lines = [f"Controllers evolved on each chip, compiled to CNN-UM programs, {seconds:g} s "
-             f"walks in PyBullet (v2 motors, hard 6 rad/s limit):"]
+    lines = [f"Controllers evolved on each chip, {seconds:g} s walks in PyBullet (v2 motors, "
+             f"hard 6 rad/s limit; on castle12 and ace16k as compiled CNN-UM programs):"]
     runs = [(c, c) for c in DEMO_CHIPS] + [("ideal", c) for c in DEMO_CHIPS if c != "ideal"]
     for evolved, chip in runs:
         started = time.perf_counter()

@@ -107,7 +107,8 @@ def test_demo_writes_pictures_plots_and_summary(tmp_path, capsys):
                  "sweep_error_rate.png", "sweep/results.csv"):
         assert (out / name).is_file(), name
     text = capsys.readouterr().out
-    assert text.count("walked") == 3 and "castle12" in text and "ace16k" in text
+    assert text.count("walked") == 5 and "evolved on castle12  on castle12" in text
+    assert "evolved on ace16k    on ace16k" in text and "evolved on ideal     on ace16k" in text
     assert main(["demo", "-o", str(out), "--only", "nosuch"]) == 2
 
 

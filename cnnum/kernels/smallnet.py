@@ -110,12 +110,15 @@ def gather(values, table, fill, kernel, out):
 
 
 @jit()
-def derivative(x, g, K, dst, src, tables, fills, k):
-    """k = dx/dt = -x + g + sum of the feedback terms on y = clip(x, -1, 1)."""
+def derivative(x, g, K, dst, src, tables, fills, k, y):
+    """k = dx/dt = -x + g + sum of the feedback terms on y = clip(x, -1, 1) (``y`` is
+    scratch: the outputs are clipped once, not once per tap)."""
     n_layers, n_cells = x.shape
     for q in range(n_layers):
         for c in range(n_cells):
-            k[q, c] = g[q, c] - x[q, c]
+            v = x[q, c]
+            y[q, c] = 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
+            k[q, c] = g[q, c] - v
     for t in range(K.shape[0]):
         q = dst[t]
         p = src[t]
@@ -125,11 +128,7 @@ def derivative(x, g, K, dst, src, tables, fills, k):
             if w != 0.0:
                 for c in range(n_cells):
                     idx = table[c, n]
-                    if idx < 0:
-                        k[q, c] += w * fills[q]
-                    else:
-                        v = x[p, idx]
-                        k[q, c] += w * (1.0 if v > 1.0 else (-1.0 if v < -1.0 else v))
+                    k[q, c] += w * (fills[q] if idx < 0 else y[p, idx])
 
 
 @jit()
@@ -137,8 +136,9 @@ def euler_advance(x, g, K, dst, src, tables, fills, fsr, dt, nsteps):
     """Advance states x (layers, cells) in place by ``nsteps`` Euler steps of ``dt``."""
     n_layers, n_cells = x.shape
     k1 = np.empty_like(x)
+    y = np.empty_like(x)
     for _ in range(nsteps):
-        derivative(x, g, K, dst, src, tables, fills, k1)
+        derivative(x, g, K, dst, src, tables, fills, k1, y)
         for q in range(n_layers):
             for c in range(n_cells):
                 v = x[q, c] + dt * k1[q, c]
@@ -156,21 +156,22 @@ def rk4_advance(x, g, K, dst, src, tables, fills, fsr, dt, nsteps):
     k3 = np.empty_like(x)
     k4 = np.empty_like(x)
     xs = np.empty_like(x)
+    y = np.empty_like(x)
     n_layers, n_cells = x.shape
     for _ in range(nsteps):
-        derivative(x, g, K, dst, src, tables, fills, k1)
+        derivative(x, g, K, dst, src, tables, fills, k1, y)
         for q in range(n_layers):
             for c in range(n_cells):
                 xs[q, c] = x[q, c] + 0.5 * dt * k1[q, c]
-        derivative(xs, g, K, dst, src, tables, fills, k2)
+        derivative(xs, g, K, dst, src, tables, fills, k2, y)
         for q in range(n_layers):
             for c in range(n_cells):
                 xs[q, c] = x[q, c] + 0.5 * dt * k2[q, c]
-        derivative(xs, g, K, dst, src, tables, fills, k3)
+        derivative(xs, g, K, dst, src, tables, fills, k3, y)
         for q in range(n_layers):
             for c in range(n_cells):
                 xs[q, c] = x[q, c] + dt * k3[q, c]
-        derivative(xs, g, K, dst, src, tables, fills, k4)
+        derivative(xs, g, K, dst, src, tables, fills, k4, y)
         for q in range(n_layers):
             for c in range(n_cells):
                 v = x[q, c] + dt / 6.0 * (k1[q, c] + 2.0 * k2[q, c] + 2.0 * k3[q, c]

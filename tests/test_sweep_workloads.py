@@ -140,7 +140,7 @@ def test_walk_on_the_ideal_chip_is_close_to_the_direct_controller():
     direct = build({"kind": "walk", "controller": "evolved_v1", "seconds": 5,
                     "brain": "direct"}).evaluate("ideal", {}, 0)[0]
     chip = build({"kind": "walk", "controller": "evolved_v1", "seconds": 5,
-                  "brain": "network"}).evaluate("ideal", {}, 0)[0]
+                  "brain": "network"}).evaluate("ideal@1", {}, 0)[0]   # v1: Euler networks
     assert chip["valid"] and direct["valid"]
     # Same targets to 1e-16 per tick, but contact dynamics amplify the last bits.
     assert abs(chip["distance"] - direct["distance"]) < 0.15 * abs(direct["distance"])
@@ -188,7 +188,9 @@ def test_templates_workload_library_key_loads_extra_templates(tmp_path):
 
 @pytest.mark.slow
 def test_compiled_program_on_the_ideal_chip_walks_the_direct_distance():
-    spec = {"kind": "walk", "controller": "evolved_v1", "seconds": 5}
-    program = build({**spec, "brain": "program"}).evaluate("ideal", {}, 0)[0]
-    direct = build({**spec, "brain": "direct"}).evaluate("ideal", {}, 0)[0]
-    assert program["valid"] and program["distance"] == direct["distance"]
+    # v1 controller: the ideal@1 chip runs its Euler map; a continuous one: ideal (v2, RK4)
+    for controller, chip in (("evolved_v1", "ideal@1"), ("evolved_ideal_v2", "ideal")):
+        spec = {"kind": "walk", "controller": controller, "seconds": 5}
+        program = build({**spec, "brain": "program"}).evaluate(chip, {}, 0)[0]
+        direct = build({**spec, "brain": "direct"}).evaluate(chip, {}, 0)[0]
+        assert program["valid"] and program["distance"] == direct["distance"]

@@ -191,3 +191,13 @@ def test_with_no_controller_the_file_bundled_for_the_chip_is_walked_on_it(
     assert again["chip"] == chip and again["distance_m"] == r["distance_m"]
     rc, ideal, _ = run_json(capsys, str(stand_in), "--chip", "ideal", "--seconds", "1")
     assert ideal["chip"] == "ideal" and ideal["evolved_for"] == chip
+
+
+def test_a_compiled_program_walks_with_json_too(tmp_path, capsys):
+    prog = tmp_path / "hexapod.cnnasm"
+    assert main(["compile", str(data.path("sim", "cpg_v2.yaml")), "--chip", "castle12",
+                 "-o", str(prog)]) == 0
+    capsys.readouterr()
+    rc, r, _ = run_json(capsys, str(prog), "--chip", "castle12", "--seconds", "1")
+    assert rc == 0 and r["valid"] and r["chip"] == "castle12"
+    assert r["controller"] == "hexapod" and r["joint_speed_p99"] <= 1.05 * 6.0

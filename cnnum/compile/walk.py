@@ -7,6 +7,8 @@ initial CNN states come from the harness's evaluation seed (``--episode-seed`` o
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from ..errors import InputError
 
 
@@ -148,6 +150,13 @@ def run_program(args) -> int:
     r = walk_program(pc, seconds=args.seconds, seed=args.episode_seed, gif=args.gif,
                      fps=args.fps)
     axis = pc.harness.sim().fitness_axis
+    if getattr(args, "json", False):
+        from ..cli.cmd_walk import report
+
+        r.update(controller=Path(args.controller).stem, chip=args.chip, evolved_for=None,
+                 chip_seed=int(chip_seed), seed=int(r["episode_seed"]), axis=axis,
+                 distance_m=r["distance"])
+        return report(r, args)
     where = f"program on chip {args.chip} (instance seed {chip_seed}, episode seed " \
             f"{r['episode_seed']})"
     if r["valid"]:
@@ -158,4 +167,4 @@ def run_program(args) -> int:
         print(f"invalid walk: {r['reason']} ({where})")
     if args.gif:
         print(f"wrote {args.gif}")
-    return 0
+    return 0 if r["valid"] else 1

@@ -67,9 +67,15 @@ def check_args(args) -> None:
 def run(args) -> int:
     check_args(args)
     if args.controller and str(args.controller).endswith((".cnnasm", ".cnnb")):
-        from ..compile.walk import run_program
+        from ..compile.walk import run_program, walk_program_file
 
-        return run_program(args)
+        if not args.json:
+            return run_program(args)
+        r = walk_program_file(args.controller, chip=args.chip or "ideal",
+                              chip_seed=args.seed or 0, overrides=args.chip_set or None,
+                              harness=args.harness, episode_seed=args.episode_seed,
+                              seconds=args.seconds)
+        return report(r, args)
     from ..compile.walk import walk_controller_file
 
     r = walk_controller_file(args.controller, chip=args.chip, chip_seed=args.chip_seed,

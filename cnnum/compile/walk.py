@@ -72,7 +72,6 @@ def walk_controller_file(path, *, chip=None, chip_seed: int = 0, overrides=None,
     """Walk a controller file (default: the one bundled for ``chip``) on ``chip`` (default:
     the chip it was evolved for, else ideal): the result of run_episode plus what was
     walked where ('controller', 'chip', 'evolved_for', 'distance_m', 'axis')."""
-    from pathlib import Path
 
     from .. import backends
     from ..robot import load_controller_file
@@ -138,31 +137,37 @@ def walk_on_chip(cfile, chip="ideal", *, chip_seed: int = 0, overrides=None,
     return r
 
 
-def run_program(args) -> int:
+def walk_program_file(path, *, chip="ideal", chip_seed: int = 0, overrides=None,
+                      harness=None, episode_seed=None, seconds=None, gif=None,
+                      fps: float = 10.0) -> dict:
+    """Walk a compiled program (.cnnasm/.cnnb) on ``chip``: walk_program's result plus what
+    was walked where (the keys of walk_controller_file)."""
+
     from .brain import load_program
 
+    pc = load_program(path, chip, harness, chip_seed=chip_seed, overrides=overrides)
+    r = walk_program(pc, seconds=seconds, seed=episode_seed, gif=gif, fps=fps)
+    r.update(controller=Path(path).stem, chip=chip, evolved_for=None,
+             chip_seed=int(chip_seed), seed=int(r["episode_seed"]),
+             axis=pc.harness.sim().fitness_axis, distance_m=r["distance"])
+    return r
+
+
+def run_program(args) -> int:
+    """``cnnum walk PROG``: one line (``cnnum walk --json`` prints the dict instead)."""
     if args.seconds is not None and not args.seconds > 0:
         raise InputError(f"--seconds must be > 0, got {args.seconds}")
     chip_seed = 0 if args.seed is None else args.seed
-    args.chip = args.chip or "ideal"
-    pc = load_program(args.controller, args.chip, args.harness, chip_seed=chip_seed,
-                      overrides=args.chip_set or None)
-    r = walk_program(pc, seconds=args.seconds, seed=args.episode_seed, gif=args.gif,
-                     fps=args.fps)
-    axis = pc.harness.sim().fitness_axis
-    if getattr(args, "json", False):
-        from ..cli.cmd_walk import report
-
-        r.update(controller=Path(args.controller).stem, chip=args.chip, evolved_for=None,
-                 chip_seed=int(chip_seed), seed=int(r["episode_seed"]), axis=axis,
-                 distance_m=r["distance"])
-        return report(r, args)
-    where = f"program on chip {args.chip} (instance seed {chip_seed}, episode seed " \
+    r = walk_program_file(args.controller, chip=args.chip or "ideal", chip_seed=chip_seed,
+                          overrides=args.chip_set or None, harness=args.harness,
+                          episode_seed=args.episode_seed, seconds=args.seconds,
+                          gif=args.gif, fps=args.fps)
+    where = f"program on chip {r['chip']} (instance seed {chip_seed}, episode seed " \
             f"{r['episode_seed']})"
     if r["valid"]:
-        print(f"walked {r['distance']:.6f} m along {axis} in {r['seconds']:g} s ({where}); "
-              f"chip time {r['chip_time_per_tick_s'] * 1e6:.2f} us per tick; wall "
-              f"{r['wall_s']:.2f} s")
+        print(f"walked {r['distance']:.6f} m along {r['axis']} in {r['seconds']:g} s "
+              f"({where}); chip time {r['chip_time_per_tick_s'] * 1e6:.2f} us per tick; "
+              f"wall {r['wall_s']:.2f} s")
     else:
         print(f"invalid walk: {r['reason']} ({where})")
     if args.gif:

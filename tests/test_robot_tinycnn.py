@@ -111,3 +111,45 @@ def test_fused_tick_equals_set_input_advance_output():
         y = sim.outputs()
         np.testing.assert_array_equal(brain.tick(sensors), np.concatenate([y[0, cells],
                                                                            y[1, cells]]))
+
+
+def _run_both(net, shape, x0, inputs, steps, dt, method):
+    ref = net.simulator(shape)
+    ref._checked_dt[(dt, method)] = True
+    fast = TinySimulator(net, shape)
+    for q, name in enumerate(net.names):
+        ref.set_state(name, x0[q].reshape(shape))
+    fast.set_states(x0)
+    for u in inputs:
+        ref.set_input(net.names[0], u.reshape(shape))
+        fast.set_input(net.names[0], u)
+        ref.advance(steps=steps, dt=dt, method=method)
+        fast.advance(steps, dt, method)
+        np.testing.assert_allclose(
+            fast.outputs(), np.stack([ref.output(n).ravel() for n in net.names]),
+            rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["euler", "rk4"])
+def test_rk4_and_euler_match_the_network_simulator(method):
+    ctrl, x0, inputs = _case("torus-2x3", "cy")
+    _run_both(ctrl.network, (2, 3), x0, inputs, 4, 0.05, method)
+
+
+@pytest.mark.parametrize("method", ["euler", "rk4"])
+def test_a_coupled_layer_is_read_through_its_own_boundary(method):
+    """One rule everywhere (cnnum.network, the machine's slots, the tiny path): layer 2
+    reads layer 1's outputs through layer 1's boundary, whatever its own is."""
+    from cnnum.network import Layer, Network
+    from cnnum.template import Template
+
+    rng = np.random.default_rng(5)
+    kinds = [("fixed -0.5", "periodic"), ("zero-flux", "fixed 0.3"), ("periodic", "zero-flux")]
+    for first, second in kinds:
+        t1 = Template(A=rng.uniform(-1, 1, (3, 3)), B=rng.uniform(-1, 1, (3, 3)), z=0.1,
+                      boundary=first)
+        t2 = Template(A=rng.uniform(-1, 1, (3, 3)), B=rng.uniform(-1, 1, (3, 3)), z=-0.2,
+                      boundary=second)
+        net = Network([Layer("a", t1), Layer("b", t2, input="a")])
+        x0 = rng.uniform(-1, 1, (2, 6))
+        _run_both(net, (2, 3), x0, rng.uniform(-1, 1, (10, 6)), 3, 0.05, method)

@@ -4,9 +4,9 @@ A compiled controller on the ideal chip must walk the distance its controller wa
 run directly, and PyBullet's contacts amplify a last-bit difference in a joint
 target into centimetres within seconds. So for the networks the direct path can run, the
 machine uses the very same kernel: :class:`cnnum.tinynet.TinySimulator` (float64,
-at most ``TinySimulator.MAX_CELLS`` cells, every layer on the same boundary, since the
-tiny path reads a coupled layer through the destination's boundary and the machine's
-general slot through the source's). The ideal chip keeps its Euler stability check of dt.
+at most ``TinySimulator.MAX_CELLS`` cells; like :mod:`cnnum.network` it reads a coupled
+layer through the source layer's boundary). The ideal chip keeps its stability check of
+dt for its integrator.
 For anything else :func:`ideal_network_simulator` returns None and the machine uses its
 general slot (:mod:`cnnum.machine.networks`).
 """
@@ -55,10 +55,8 @@ class TinySlot:
 def eligible(backend, net, shape) -> bool:
     from ..tinynet import TinySimulator
 
-    boundaries = {(lay.template.boundary.kind, lay.template.boundary.value)
-                  for lay in net.layers}
     return (np.dtype(backend.dtype) == np.float64
-            and shape[0] * shape[1] <= TinySimulator.MAX_CELLS and len(boundaries) == 1)
+            and shape[0] * shape[1] <= TinySimulator.MAX_CELLS)
 
 
 def ideal_network_simulator(backend, net, shape, dt):

@@ -122,13 +122,13 @@ def derivative(x, g, K, dst, src, tables, fills, k, y):
     for t in range(K.shape[0]):
         q = dst[t]
         p = src[t]
-        table = tables[q]
-        for n in range(K.shape[1]):
+        table = tables[p]       # a coupled layer is read through its own (the source's)
+        for n in range(K.shape[1]):     # boundary, as cnnum.network does
             w = K[t, n]
             if w != 0.0:
                 for c in range(n_cells):
                     idx = table[c, n]
-                    k[q, c] += w * (fills[q] if idx < 0 else y[p, idx])
+                    k[q, c] += w * (fills[p] if idx < 0 else y[p, idx])
 
 
 @jit()

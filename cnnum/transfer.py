@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import data
+from .robot.files import controller_path
 
 DEFAULT_CONTROLLERS = ("evolved_ideal_v2", "evolved_castle12_v2", "evolved_ace16k_v2",
                        "cpg_v2")
@@ -47,13 +47,6 @@ def default_columns() -> list[ChipColumn]:
             ChipColumn("ace16k", "ace16k"),
             ChipColumn("ace16k 2x mismatch", "ace16k",
                        {"analog.weight_mismatch": 2 * mismatch})]
-
-
-def controller_path(name: str) -> Path:
-    p = Path(name)
-    if p.suffix or p.exists():
-        return p
-    return data.path("sim", f"{name}.yaml")
 
 
 def walk_cell(path: str, column: ChipColumn, chip_seed: int, episode_seed: int,

@@ -21,3 +21,21 @@ def restore_library():
     library._origin.update(saved[1])
     workloads._LOADED.clear()
     workloads._LOADED.update(saved[2])
+
+
+@pytest.fixture
+def cli_refuses(capsys):
+    """``cli_refuses("walk", *argv)``: the command exits 2 with one line on stderr, no
+    traceback and nothing on stdout; returns that line."""
+    from cnnum.cli.main import main
+
+    def refuse(command, *argv) -> str:
+        rc = main([command, *argv])
+        cap = capsys.readouterr()
+        err = cap.err.strip()
+        assert rc == 2, (rc, cap.out, cap.err)
+        assert err.count("\n") == 0 and "Traceback" not in err, err
+        assert err.startswith(f"cnnum {command}: error: "), err
+        assert cap.out == ""
+        return err
+    return refuse

@@ -113,34 +113,25 @@ def test_controller_path_takes_files_and_bundled_names():
 
 # ---- bad input: exit 2, nothing written -------------------------------------------------
 
-def refused(capsys, *argv) -> str:
-    rc = main(["transfer", *argv])
-    cap = capsys.readouterr()
-    err = cap.err.strip()
-    assert rc == 2, (rc, cap.out, cap.err)
-    assert err.count("\n") == 0 and "Traceback" not in err, err
-    return err
-
-
-def test_instances_0_is_refused_and_writes_nothing(tmp_path, capsys):
+def test_instances_0_is_refused_and_writes_nothing(tmp_path, capsys, cli_refuses):
     out = tmp_path / "out"
-    err = refused(capsys, "-o", str(out), "--controllers", *CONTROLLERS, "--seconds", "0.5",
+    err = cli_refuses("transfer", "-o", str(out), "--controllers", *CONTROLLERS, "--seconds", "0.5",
                   "--instances", "0", "--episodes", "1", "--workers", "1")
     assert "--instances" in err and "at least 1" in err
     assert not out.exists() and list(tmp_path.iterdir()) == []
 
 
-def test_an_output_that_is_a_file_is_refused_and_left_alone(tmp_path, capsys):
+def test_an_output_that_is_a_file_is_refused_and_left_alone(tmp_path, capsys, cli_refuses):
     f = tmp_path / "taken.txt"
     f.write_text("keep me")
-    err = refused(capsys, "-o", str(f), "--controllers", *CONTROLLERS, *TINY)
+    err = cli_refuses("transfer", "-o", str(f), "--controllers", *CONTROLLERS, *TINY)
     assert "-o" in err and "is a file" in err
     assert f.read_text() == "keep me" and list(tmp_path.iterdir()) == [f]
 
 
-def test_a_missing_controller_is_refused_before_any_walk(tmp_path, capsys):
+def test_a_missing_controller_is_refused_before_any_walk(tmp_path, capsys, cli_refuses):
     out = tmp_path / "out"
-    err = refused(capsys, "-o", str(out), "--controllers", CONTROLLERS[0],
+    err = cli_refuses("transfer", "-o", str(out), "--controllers", CONTROLLERS[0],
                   str(tmp_path / "nofile.yaml"), *TINY)
     assert "--controllers" in err and "nofile.yaml" in err
     assert not out.exists() and list(tmp_path.iterdir()) == []

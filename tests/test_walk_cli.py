@@ -25,17 +25,6 @@ def run_json(capsys, *argv):
     return rc, json.loads(lines[0]), cap.err
 
 
-def user_error(capsys, *argv) -> str:
-    rc = main(["walk", *argv])
-    cap = capsys.readouterr()
-    err = cap.err.strip()
-    assert rc == 2, (rc, cap.out, cap.err)
-    assert err.count("\n") == 0 and "Traceback" not in err, err
-    assert err.startswith("cnnum walk: error: "), err
-    assert cap.out == ""
-    return err
-
-
 def flipping_copy(tmp_path):
     """cpg_v1.yaml with flip_up_z 0.999: the first tilt counts as flipped."""
     d = yaml.safe_load(open(CPG, encoding="utf-8"))
@@ -116,28 +105,28 @@ def test_castle12_without_json_prints_a_line(capsys):
     (["--dt", "5"], ["--dt", "at most 1"]),
     (["--chip", "castel12"], ["castel12", "did you mean 'castle12'"]),
 ])
-def test_bad_options_are_one_line_exit_2(capsys, args, words):
-    err = user_error(capsys, CPG, *args)
+def test_bad_options_are_one_line_exit_2(capsys, args, words, cli_refuses):
+    err = cli_refuses("walk", CPG, *args)
     for w in words:
         assert w in err, err
 
 
-def test_gif_in_a_missing_folder_or_onto_a_folder_is_refused(tmp_path, capsys):
-    err = user_error(capsys, CPG, "--seconds", "1", "--gif", str(tmp_path / "nodir" / "w.gif"))
+def test_gif_in_a_missing_folder_or_onto_a_folder_is_refused(tmp_path, capsys, cli_refuses):
+    err = cli_refuses("walk", CPG, "--seconds", "1", "--gif", str(tmp_path / "nodir" / "w.gif"))
     assert "--gif" in err and "does not exist" in err
-    err = user_error(capsys, CPG, "--seconds", "1", "--gif", str(tmp_path))
+    err = cli_refuses("walk", CPG, "--seconds", "1", "--gif", str(tmp_path))
     assert "--gif" in err and "is a folder" in err
     assert list(tmp_path.iterdir()) == []
 
 
-def test_an_unknown_controller_file_is_one_line(tmp_path, capsys):
+def test_an_unknown_controller_file_is_one_line(tmp_path, capsys, cli_refuses):
     missing = tmp_path / "nofile.yaml"
-    err = user_error(capsys, str(missing), "--seconds", "1")
+    err = cli_refuses("walk", str(missing), "--seconds", "1")
     assert str(missing) in err and "cannot read" in err
 
 
-def test_no_controller_bundled_for_a_misspelt_chip(capsys):
-    err = user_error(capsys, "--chip", "castel12")
+def test_no_controller_bundled_for_a_misspelt_chip(capsys, cli_refuses):
+    err = cli_refuses("walk", "--chip", "castel12")
     assert "no controller is bundled" in err and "did you mean 'castle12'" in err
     with pytest.raises(InputError, match="bundled for: ideal, castle12, ace16k"):
         bundled_controller("nochip")

@@ -67,15 +67,13 @@ def check_args(args) -> None:
 def run(args) -> int:
     check_args(args)
     if args.controller and str(args.controller).endswith((".cnnasm", ".cnnb")):
-        from ..compile.walk import run_program, walk_program_file
+        from ..compile.walk import walk_program_file
 
-        if not args.json:
-            return run_program(args)
         r = walk_program_file(args.controller, chip=args.chip or "ideal",
                               chip_seed=args.seed or 0, overrides=args.chip_set or None,
                               harness=args.harness, episode_seed=args.episode_seed,
-                              seconds=args.seconds)
-        return report(r, args)
+                              seconds=args.seconds, gif=args.gif, fps=args.fps)
+        return report(r, args) if args.json else report_program(r, args)
     from ..compile.walk import walk_controller_file
 
     r = walk_controller_file(args.controller, chip=args.chip, chip_seed=args.chip_seed,
@@ -83,6 +81,21 @@ def run(args) -> int:
                              seconds=args.seconds, dt=args.dt, gif=args.gif, fps=args.fps,
                              gui=args.gui)
     return report(r, args)
+
+
+def report_program(r: dict, args) -> int:
+    """A compiled program's walk in one line, with the chip time its timing model gives."""
+    where = f"program on chip {r['chip']} (instance seed {r['chip_seed']}, episode seed " \
+            f"{r['seed']})"
+    if r["valid"]:
+        print(f"walked {r['distance']:.6f} m along {r['axis']} in {r['seconds']:g} s "
+              f"({where}); chip time {r['chip_time_per_tick_s'] * 1e6:.2f} us per tick; "
+              f"wall {r['wall_s']:.2f} s")
+    else:
+        print(f"invalid walk: {r['reason']} ({where})")
+    if args.gif:
+        print(f"wrote {args.gif}")
+    return 0 if r["valid"] else 1
 
 
 def report(r: dict, args) -> int:

@@ -187,6 +187,13 @@ def _check_gains(plan):
                                "cell range [-1, 1]: the chip would clip the targets")
 
 
+def missing_boundaries(network, resources) -> set[str]:
+    """The boundary kinds ``network``'s layers use that a chip with ``resources`` lacks
+    (an analog array has no wrap-around wiring): what ``boundary=`` must replace."""
+    used = {lay.template.boundary.kind for lay in network.layers}
+    return used - set(resources.boundaries)
+
+
 def _boundary(t, backend, boundary, changes):
     allowed = backend.resources.boundaries
     if boundary is None and t.boundary.kind in allowed:

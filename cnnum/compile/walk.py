@@ -91,23 +91,25 @@ def walk_controller_file(path, *, chip=None, chip_seed: int = 0, overrides=None,
             raise InputError("an open-loop gait has no network to run on a chip; walk it "
                              "without --chip", field="--chip")
         spec = cfile.chip if (cfile.chip or {}).get("name") == chip else None
+        options = (spec or {}).get("compile") or _default_compile(chip, overrides, cfile)
         r = walk_on_chip(cfile, chip, chip_seed=chip_seed, overrides=overrides,
                          seconds=seconds, episode_seed=seed, dt=dt, gif=gif, fps=fps,
-                         **((spec or {}).get("compile") or _default_compile(chip, cfile)))
+                         **options)
     r.update(controller=Path(path).stem, chip=chip, evolved_for=evolved_for,
              chip_seed=int(chip_seed), seed=int(seed), axis=cfile.simulation.fitness_axis,
              distance_m=r["distance"])
     return r
 
 
-def _default_compile(chip, cfile) -> dict:
+def _default_compile(chip, overrides, cfile) -> dict:
     """A chip without the controller's boundary (an analog array has no periodic wiring)
     walks it with zero-flux instead, as the chip-in-the-loop experiments do."""
     from ..chips import profiles
+    from .compiler import missing_boundaries
 
-    bounds = profiles.load(chip).resources.boundaries
-    used = {lay.template.boundary.kind for lay in cfile.controller.network.layers}
-    return {} if used <= set(bounds) else {"boundary": "zero-flux"}
+    resources = profiles.load(chip, overrides).resources
+    return {"boundary": "zero-flux"} if missing_boundaries(cfile.controller.network,
+                                                           resources) else {}
 
 
 def walk_on_chip(cfile, chip="ideal", *, chip_seed: int = 0, overrides=None,
@@ -151,25 +153,3 @@ def walk_program_file(path, *, chip="ideal", chip_seed: int = 0, overrides=None,
              chip_seed=int(chip_seed), seed=int(r["episode_seed"]),
              axis=pc.harness.sim().fitness_axis, distance_m=r["distance"])
     return r
-
-
-def run_program(args) -> int:
-    """``cnnum walk PROG``: one line (``cnnum walk --json`` prints the dict instead)."""
-    if args.seconds is not None and not args.seconds > 0:
-        raise InputError(f"--seconds must be > 0, got {args.seconds}")
-    chip_seed = 0 if args.seed is None else args.seed
-    r = walk_program_file(args.controller, chip=args.chip or "ideal", chip_seed=chip_seed,
-                          overrides=args.chip_set or None, harness=args.harness,
-                          episode_seed=args.episode_seed, seconds=args.seconds,
-                          gif=args.gif, fps=args.fps)
-    where = f"program on chip {r['chip']} (instance seed {chip_seed}, episode seed " \
-            f"{r['episode_seed']})"
-    if r["valid"]:
-        print(f"walked {r['distance']:.6f} m along {r['axis']} in {r['seconds']:g} s "
-              f"({where}); chip time {r['chip_time_per_tick_s'] * 1e6:.2f} us per tick; "
-              f"wall {r['wall_s']:.2f} s")
-    else:
-        print(f"invalid walk: {r['reason']} ({where})")
-    if args.gif:
-        print(f"wrote {args.gif}")
-    return 0 if r["valid"] else 1

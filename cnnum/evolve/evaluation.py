@@ -64,10 +64,10 @@ class Conditions:
         out = []
         for _ in range(self.count):
             ep, chip = (int(v) for v in rng.integers(0, 2**31, 2))
-            u = rng.uniform(0.0, 1.0, 3)
-            pick = {k: None if getattr(self, k) is None else
-                    getattr(self, k)[0] + (getattr(self, k)[1] - getattr(self, k)[0]) * float(x)
-                    for k, x in zip(RANGES, u, strict=True)}
+            pick = {}
+            for k, x in zip(RANGES, rng.uniform(0.0, 1.0, 3), strict=True):
+                span = getattr(self, k)
+                pick[k] = None if span is None else span[0] + (span[1] - span[0]) * float(x)
             out.append({"episode_seed": ep if self.episode_seeds else int(seed),
                         "chip_seed": chip if self.chip_instances else 0, **pick})
         return out

@@ -130,13 +130,14 @@ def parse(doc: Located) -> Experiment:
 def _check_boundaries(ctrl, chip, doc) -> None:
     """A chip without the controller's boundary would fail every evaluation: say so now."""
     from .. import profiles
+    from ..compile.compiler import missing_boundaries
 
     if chip is None or (chip.get("compile") or {}).get("boundary"):
         return
-    have = profiles.load(chip["name"], chip.get("overrides")).resources.boundaries
-    used = {lay.template.boundary.kind for lay in ctrl.network.layers}
-    if have is not None and not used <= set(have):
-        missing = ", ".join(sorted(used - set(have)))
+    resources = profiles.load(chip["name"], chip.get("overrides")).resources
+    have = resources.boundaries
+    missing = ", ".join(sorted(missing_boundaries(ctrl.network, resources)))
+    if missing:
         raise doc.error(SettingsError, f"chip {chip['name']} has no {missing} "
                         f"boundary (it has {', '.join(have)}): add compile: {{boundary: "
                         f"{have[-1]}}}", "chip")

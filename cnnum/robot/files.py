@@ -210,6 +210,17 @@ def parse_controller_file(doc: Located) -> ControllerFile:
     return ControllerFile(ctrl, sim, seed, data.get("provenance") or {}, chip)
 
 
+def controller_path(name) -> Path:
+    """A controller file: a path as given, or a bundled name (``evolved_v1`` ->
+    sim/evolved_v1.yaml)."""
+    from .. import data
+
+    p = Path(name)
+    if p.suffix or p.exists():
+        return p
+    return data.path("sim", f"{name}.yaml")
+
+
 def load_controller_file(path) -> ControllerFile:
     return parse_controller_file(load(path, SettingsError))
 

@@ -257,11 +257,6 @@ def pose(robot: Robot):
     return pos, up_z
 
 
-def step(robot: Robot, n: int) -> None:
-    for _ in range(n):
-        p.stepSimulation(physicsClientId=robot.cid)
-
-
 def axis_distance(start, end, axis: str) -> float:
     sign = -1.0 if axis.startswith("-") else 1.0
     k = "xy".index(axis[-1])

@@ -36,13 +36,13 @@ from __future__ import annotations
 
 import math
 import time
-from pathlib import Path
 
 import numpy as np
 
-from .. import backends, data
+from .. import backends
 from ..errors import CnnumError, SweepError
 from ..robot.episode import walk
+from ..robot.files import controller_path
 from .workloads import check_workload, workload
 
 METRICS = ("distance", "fitness", "valid", "chip_time", "wall_s")
@@ -134,13 +134,6 @@ def _program_brain(w, seed, chip, overrides, chip_seed):
 
 
 BRAINS = {"program": _program_brain, "network": _network_brain, "direct": _direct_brain}
-
-
-def controller_path(name: str) -> Path:
-    path = Path(name)
-    if path.suffix or path.exists():
-        return path
-    return data.path("sim", f"{name}.yaml")
 
 
 @workload

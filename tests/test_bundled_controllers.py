@@ -118,3 +118,100 @@ def test_the_readme_figures_reproduce():
         f = load_controller_file(data.path("sim", f"{name}.yaml"))
         r = run_episode(f.controller, dataclasses.replace(f.simulation, motors="v2"), f.seed)
         assert r["distance"] == pytest.approx(want, abs=0.01)
+
+
+def test_the_runs_table_reproduces_from_the_logs():
+    """sim/README.md "The v2 runs": per stage best, elite mean, the generation within 95 %
+    of the stage's final best, evaluations and wall time, from the bundled logs."""
+    import csv
+
+    from cnnum import data
+
+    table = {"ideal": [(9.57, 9.48, 25, 810, 1711), (17.23, 17.15, 1, 1219, 2777)],
+             "castle12": [(5.49, 4.26, 13, 310, 1351), (17.74, 16.83, 9, 519, 2725)],
+             "ace16k": [(6.86, 6.70, 9, 310, 1906), (12.71, 11.80, 9, 519, 2997)]}
+    for chip, stages in table.items():
+        log = list(csv.DictReader(open(data.path("sim", f"evolved_{chip}_v2_log.csv"))))
+        for s, (best, elite, g95, evals, wall) in enumerate(stages):
+            rows = [r for r in log if int(r["stage"]) == s]
+            final = float(rows[-1]["best"])
+            assert final == pytest.approx(best, abs=0.005)
+            assert float(rows[-1]["elite_mean"]) == pytest.approx(elite, abs=0.005)
+            assert next(int(r["generation"]) for r in rows
+                        if float(r["best"]) >= 0.95 * final) == g95
+            assert int(rows[-1]["evaluations"]) == evals
+            assert float(rows[-1]["wall_s"]) == pytest.approx(wall, abs=1)
+
+
+def _walk_variant(chip, **change):
+    """The bundled controller of ``chip`` with simulation fields changed, on its chip."""
+    import dataclasses
+    import tempfile
+    from pathlib import Path
+
+    f = load_controller_file(bundled_controller(chip))
+    f.simulation = dataclasses.replace(f.simulation, **change)
+    path = Path(tempfile.mkdtemp()) / f"evolved_{chip}_v2.yaml"
+    f.save(path)
+    return walk_controller_file(path, chip=chip)["distance_m"]
+
+
+@pytest.mark.slow
+def test_the_readme_figures_under_other_numerical_choices():
+    """sim/README.md "Where it stops holding": the bundled controllers with 50 solver
+    iterations, 480 Hz physics, a softer or stiffer servo, and friction 0.7."""
+    want = {"ideal": (17.59, 15.27, 9.67, 15.29, 17.92),
+            "castle12": (17.65, 18.15, 12.48, 16.52, 16.67),
+            "ace16k": (12.84, 12.04, 11.43, 9.69, 9.51)}
+    changes = ({"solver_iterations": 50}, {"physics_hz": 480.0, "control_every": 8},
+               {"servo_gain": 20.0}, {"servo_gain": 80.0},
+               {"ground_friction": 0.7, "foot_friction": 0.7})
+    for chip, values in want.items():
+        got = [_walk_variant(chip, **c) for c in changes]
+        assert got == pytest.approx(list(values), abs=0.01), chip
+
+
+@pytest.mark.slow
+def test_the_cpg_baseline_and_the_v1_motors_figures():
+    """sim/README.md: the v2 CPG on each chip (its seed, mean of episode seeds 10-19), and
+    the v1 motors' joint speeds (p99 7.5-12.2, max 12.3-18.5 rad/s)."""
+    from cnnum import data
+    from cnnum.robot import run_episode
+
+    path = data.path("sim", "cpg_v2.yaml")
+    want = {"ideal": (5.13, 5.74), "castle12": (6.46, 6.70), "ace16k": (-0.24, 2.35)}
+    for chip, (own, mean) in want.items():
+        assert walk_controller_file(path, chip=chip)["distance_m"] == pytest.approx(own,
+                                                                                abs=0.01)
+        d = [walk_controller_file(path, chip=chip, episode_seed=s,
+                                  chip_seed=s if chip == "ace16k" else 0)
+             for s in range(10, 20)]
+        assert np.nanmean([r["distance_m"] if r["valid"] else np.nan for r in d]) == \
+            pytest.approx(mean, abs=0.01)
+    p99, peak = [], []
+    for name in ("evolved_v1", "cpg_v1", "anchor_v1"):
+        f = load_controller_file(data.path("sim", f"{name}.yaml"))
+        r = run_episode(f.controller, f.simulation, f.seed)
+        p99.append(r["joint_speed_p99"])
+        peak.append(r["joint_speed_max"])
+    assert min(p99) == pytest.approx(7.5, abs=0.05) and max(p99) == pytest.approx(12.2,
+                                                                                 abs=0.05)
+    assert min(peak) == pytest.approx(12.3, abs=0.05) and max(peak) == pytest.approx(18.5,
+                                                                                    abs=0.05)
+
+
+@pytest.mark.slow
+def test_a_row_of_the_recorded_matrix_reproduces():
+    """The evolved_ace16k_v2 row of sim/transfer_v2/matrix.csv, walked again in full."""
+    import csv
+
+    from cnnum import data, transfer
+
+    columns = transfer.default_columns()
+    rows = transfer.run_matrix(["evolved_ace16k_v2"], columns, instances=5, episodes=4)
+    again = transfer.summarise(rows, ["evolved_ace16k_v2"], columns)
+    recorded = [r for r in csv.DictReader(open(data.path("sim", "transfer_v2", "matrix.csv")))
+                if r["controller"] == "evolved_ace16k_v2"]
+    for a, r in zip(again, recorded, strict=True):
+        assert (a["mean"], a["std"]) == pytest.approx((float(r["mean"]), float(r["std"])),
+                                                      rel=1e-4)

@@ -159,8 +159,11 @@ def test_the_ideal_default_step_is_converged():
         def run(dt, c=c):
             b = DirectBrain(c, 60.0, 1, dt)
             return np.array([b.tick(s) for s in sensors])
-        err = np.abs(run(IDEAL_DT) - run(IDEAL_DT / 16)).max()
+        fine = run(IDEAL_DT / 16)
+        err = np.abs(run(IDEAL_DT) - fine).max()
         assert err < 1e-4, (name, err)
+        if name == "cpg":          # chips/README.md: 9e-5 at the default, 7e-3 at 0.05 tau
+            assert 8e-5 < err and 5e-3 < np.abs(run(0.05) - fine).max() < 1e-2
 
 
 @pytest.mark.filterwarnings("ignore::UserWarning")
@@ -184,7 +187,9 @@ def test_the_analog_network_substep_is_converged_below_the_chips_noise():
             b = ProgramController(prog, from_controller_file(cf), p, 3).make_brain(60.0, 1)
             return np.array([b.tick(s) for s in sensors])
         default = backends.get("ace16k").controller_step
-        err = np.abs(run(default, 0.0) - run(default / 8, 0.0)).max()
+        fine = run(default / 8, 0.0)
+        err = np.abs(run(default, 0.0) - fine).max()
+        assert np.abs(run(2 * default, 0.0) - fine).max() <= 2 * lsb + 1e-9   # at 0.01
         noise = np.abs(run(default, 0.005) - run(default, 0.0)).max()
         assert err <= lsb + 1e-9 and noise >= err, (name, err, noise)
         noises.append(noise)

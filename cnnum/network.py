@@ -7,6 +7,11 @@ Further inter-layer templates are :class:`Coupling` terms: layer ``src``'s outpu
 input) feeding layer ``dst`` through a kernel. The reaction-diffusion CPG is two layers
 coupled both ways.
 
+The boundary rule, one for every backend: every term of layer ``q`` (its own feedback,
+its input, a coupling from another layer) reads its signal through layer ``q``'s
+boundary, as when ``q``'s template runs on a chip with that signal as its input. So a
+network is the composition of its layers' template runs, on any backend.
+
     net = Network([Layer("cnn1", t1), Layer("cnn2", t2, input="cnn1")])
     sim = net.simulator(shape=(2, 3))
     sim.set_input("cnn1", sensors)
@@ -138,17 +143,17 @@ class NetworkSimulator:
         n, r = len(net.layers), net.radius
         self.r = r
         self.x = np.zeros((n, h, w), ft)
-        self.ypad = np.zeros((n, h + 2 * r, w + 2 * r), ft)
+        self.src, self.copy_of, frames = _planes(net)
+        self.ypad = np.zeros((len(frames), h + 2 * r, w + 2 * r), ft)
         self.g = np.zeros((n, h, w), ft)
         self.u = np.zeros((n, h, w), ft)
         self.upad = np.zeros((n, h + 2 * r, w + 2 * r), ft)
         self.K = np.array([k for _, _, k in net.dynamic], dtype=ft)
         self.dst = np.array([d for d, _, _ in net.dynamic], dtype=np.int64)
-        self.src = np.array([s for _, s, _ in net.dynamic], dtype=np.int64)
         self.Kc = [(d, s, k.astype(ft)) for d, s, k in net.constant]
         self.fsr = np.array([lay.template.model == "fsr" for lay in net.layers])
-        self.kinds = np.array([lay.template.boundary.code for lay in net.layers], np.int64)
-        self.values = np.array([lay.template.boundary.value for lay in net.layers], ft)
+        self.kinds = np.array([b.code for b in frames], np.int64)
+        self.values = np.array([b.value for b in frames], ft)
         self.bias = [np.broadcast_to(np.asarray(lay.template.z, dtype=ft), (h, w))
                      for lay in net.layers]
         big = h * w >= 64 * 64
@@ -160,7 +165,7 @@ class NetworkSimulator:
         self.max_rate = float("nan")
         self._checked_dt = {}
         self._refresh_g()
-        layered.refresh_outputs(self.x, self.ypad, r, self.fsr, self.kinds, self.values)
+        self._refresh_outputs()
 
     def _layer(self, name) -> int:
         if name not in self.net.index:
@@ -186,7 +191,11 @@ class NetworkSimulator:
     def set_state(self, name, x) -> None:
         q = self._layer(name)
         self.x[q] = self._array(x, f"state of layer {name!r}")
-        layered.refresh_outputs(self.x, self.ypad, self.r, self.fsr, self.kinds, self.values)
+        self._refresh_outputs()
+
+    def _refresh_outputs(self) -> None:
+        layered.refresh_outputs(self.x, self.ypad, self.r, self.fsr, self.kinds, self.values,
+                                self.copy_of)
 
     def _refresh_g(self) -> None:
         r = self.r
@@ -197,7 +206,11 @@ class NetworkSimulator:
             planar.fill_frame(self.upad[q], r, int(self.kinds[q]), self.values[q])
         tmp = np.empty(self.shape, self.ft)
         for d, s, k in self.Kc:
-            self._correlate(tmp, self.upad[s], k, r, False)
+            upad = self.upad[s]
+            if d != s:      # another layer's input, read through this layer's boundary
+                upad = upad.copy()
+                planar.fill_frame(upad, r, int(self.kinds[d]), self.values[d])
+            self._correlate(tmp, upad, k, r, False)
             self.g[d] += tmp
 
     def advance(self, t: float | None = None, *, steps: int | None = None, dt: float = 0.1,
@@ -216,7 +229,8 @@ class NetworkSimulator:
                 raise InputError("give t= or steps=")
             steps = max(1, int(round(t / dt)))
         done, rate = layered.run(self.x, self.ypad, self.g, self.K, self.dst, self.src,
-                                 self.r, self.fsr, self.kinds, self.values, self.ft(dt), steps,
+                                 self.r, self.fsr, self.kinds, self.values, self.copy_of,
+                                 self.ft(dt), steps,
                                  METHODS[method], 0.0 if tol is None else float(tol),
                                  self._parallel)
         self.steps += done
@@ -231,3 +245,29 @@ class NetworkSimulator:
 
     def state(self, name) -> np.ndarray:
         return self.x[self._layer(name)].astype(np.float64)
+
+
+def _planes(net: Network):
+    """The padded planes a network's terms read (see :mod:`cnnum.kernels.layered`): each
+    layer's own, framed by its boundary, then a reframed copy for each coupling from a
+    layer with another boundary. Returns (source plane per dynamic term, copy_of, the
+    boundary of every plane)."""
+    frames = [lay.template.boundary for lay in net.layers]
+    copies: dict = {}
+    src = []
+    for d, s, _ in net.dynamic:
+        b = frames[d]
+        if s == d or _same(frames[s], b):
+            src.append(s)
+            continue
+        key = (s, b.code, float(b.value))
+        if key not in copies:
+            copies[key] = len(frames)
+            frames.append(b)
+        src.append(copies[key])
+    copy_of = np.array([s for s, *_ in copies], np.int64)
+    return np.array(src, np.int64), copy_of, frames
+
+
+def _same(a, b) -> bool:
+    return a.code == b.code and float(a.value) == float(b.value)

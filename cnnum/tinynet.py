@@ -65,7 +65,7 @@ class TinySimulator:
     def _refresh_g(self):
         self.g[:] = self.bias
         for d, s, k in self.Kc:
-            gather(self.u[s], self.tables[s], self.fills[s], k, self._tmp)
+            gather(self.u[s], self.tables[d], self.fills[d], k, self._tmp)
             self.g[d] += self._tmp
 
     def set_input(self, name, u) -> None:

@@ -30,7 +30,6 @@ def network_derivative(layers, x, u):
     out = []
     for q, (t, src) in enumerate(layers):
         d = -x[q] + correlate(y[q], t.A, t.boundary) + t.z
-        d = d + correlate(u[q] if src is None else y[src], t.B, t.boundary if src is None
-                          else layers[src][0].boundary)
+        d = d + correlate(u[q] if src is None else y[src], t.B, t.boundary)
         out.append(d)
     return out

@@ -10,15 +10,37 @@ import cnnum
 from cnnum.network import Coupling, Layer, Network
 
 
+def twin_derivative(layers, couplings, x, u):
+    d = network_derivative(layers, x, u)
+    for dst, src, K, signal in couplings:
+        s = np.clip(x[src], -1, 1) if signal == "output" else u[src]
+        d[dst] = d[dst] + correlate(s, K, layers[dst][0].boundary)
+    return d
+
+
 def euler_twin(layers, couplings, x, u, dt, steps, fsr):
     x = [a.copy() for a in x]
     for _ in range(steps):
-        d = network_derivative(layers, x, u)
-        for dst, src, K, signal in couplings:
-            s = np.clip(x[src], -1, 1) if signal == "output" else u[src]
-            d[dst] = d[dst] + correlate(s, K, layers[src][0].boundary)
+        d = twin_derivative(layers, couplings, x, u)
         x = [xq + dt * dq for xq, dq in zip(x, d)]
         x = [np.clip(xq, -1, 1) if f else xq for xq, f in zip(x, fsr)]
+    return x
+
+
+def rk4_twin(layers, couplings, x, u, dt, steps):
+    """Classical RK4 (no FSR layers)."""
+    def f(s):
+        return twin_derivative(layers, couplings, s, u)
+
+    def plus(a, b, c):
+        return [ai + c * bi for ai, bi in zip(a, b)]
+
+    for _ in range(steps):
+        k1 = f(x)
+        k2 = f(plus(x, k1, dt / 2))
+        k3 = f(plus(x, k2, dt / 2))
+        k4 = f(plus(x, k3, dt))
+        x = [xq + dt / 6 * (a + 2 * b + 2 * c + e) for xq, a, b, c, e in zip(x, k1, k2, k3, k4)]
     return x
 
 
@@ -49,6 +71,39 @@ def test_layered_euler_matches_twin(boundary, radius, model, shape):
     grown[radius - 1:radius + 2, radius - 1:radius + 2] = coupling_kernel
     want = euler_twin([(t1, None), (t2, 0)], [(0, 1, grown, "output")], x0, [u, None], 0.1, 7,
                       [model == "fsr"] * 2)
+    assert np.allclose(sim.state("a"), want[0], atol=1e-12)
+    assert np.allclose(sim.state("b"), want[1], atol=1e-12)
+
+
+@pytest.mark.parametrize("first,second", [("fixed 0.3", "periodic"), ("zero-flux", "fixed -0.4"),
+                                           ("periodic", "zero-flux"), ("fixed 0.3", "fixed -0.4")])
+@pytest.mark.parametrize("method", ["euler", "rk4"])
+def test_mixed_boundaries_every_term_read_through_the_readers_boundary(first, second, method):
+    """Layers with different boundaries, coupled both ways (an output and an input): the
+    reframed planes give the twin's rule, Euler and RK4."""
+    rng = np.random.default_rng(11)
+    shape = (4, 5)
+
+    def template(boundary):
+        return cnnum.Template(A=rng.uniform(-0.3, 0.3, (3, 3)), B=rng.uniform(-0.5, 0.5, (3, 3)),
+                              z=rng.uniform(-0.2, 0.2), boundary=boundary)
+
+    t1, t2 = template(first), template(second)
+    k_out, k_in = rng.uniform(-0.3, 0.3, (3, 3)), rng.uniform(-0.3, 0.3, (3, 3))
+    net = Network([Layer("a", t1), Layer("b", t2, input="a")],
+                  [Coupling("a", "b", k_out), Coupling("b", "a", k_in, signal="input")])
+    u = rng.uniform(-1, 1, shape)
+    x0 = [rng.uniform(-1, 1, shape), rng.uniform(-1, 1, shape)]
+    sim = net.simulator(shape)
+    sim.set_input("a", u)
+    sim.set_state("a", x0[0])
+    sim.set_state("b", x0[1])
+    sim.advance(steps=6, dt=0.05, method=method)
+    layers = [(t1, None), (t2, 0)]
+    couplings = [(0, 1, k_out, "output"), (1, 0, k_in, "input")]
+    inputs = [u, np.zeros(shape)]
+    want = (euler_twin(layers, couplings, x0, inputs, 0.05, 6, [False, False])
+            if method == "euler" else rk4_twin(layers, couplings, x0, inputs, 0.05, 6))
     assert np.allclose(sim.state("a"), want[0], atol=1e-12)
     assert np.allclose(sim.state("b"), want[1], atol=1e-12)
 

@@ -137,9 +137,9 @@ def test_rk4_and_euler_match_the_network_simulator(method):
 
 
 @pytest.mark.parametrize("method", ["euler", "rk4"])
-def test_a_coupled_layer_is_read_through_its_own_boundary(method):
+def test_a_coupled_layer_is_read_through_the_readers_boundary(method):
     """One rule everywhere (cnnum.network, the machine's slots, the tiny path): layer 2
-    reads layer 1's outputs through layer 1's boundary, whatever its own is."""
+    reads layer 1's outputs through layer 2's own boundary, whatever layer 1's is."""
     from cnnum.network import Layer, Network
     from cnnum.template import Template
 

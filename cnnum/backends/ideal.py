@@ -53,7 +53,7 @@ class IdealBackend(Backend):
             done, rate = layered.run(
                 X, Y, g[None], A[None], np.zeros(1, np.int64), np.zeros(1, np.int64), r,
                 np.array([fsr]), np.array([kind], np.int64), np.array([value], dtype=ft),
-                ft(dt), nsteps, layered.RK4, tolerance, x.size >= 64 * 64)
+                np.zeros(0, np.int64), ft(dt), nsteps, layered.RK4, tolerance, x.size >= 64 * 64)
             x, ypad = X[0], Y[0]
         settled = None if tol is None else bool(rate < tol)
         output = np.clip(x, -1.0, 1.0).astype(np.float64)

@@ -5,7 +5,7 @@ run directly, and PyBullet's contacts amplify a last-bit difference in a joint
 target into centimetres within seconds. So for the networks the direct path can run, the
 machine uses the very same kernel: :class:`cnnum.tinynet.TinySimulator` (float64,
 at most ``TinySimulator.MAX_CELLS`` cells; like :mod:`cnnum.network` it reads a coupled
-layer through the source layer's boundary). The ideal chip keeps its stability check of
+layer through the reading layer's boundary). The ideal chip keeps its stability check of
 dt for its integrator.
 For anything else :func:`ideal_network_simulator` returns None and the machine uses its
 general slot (:mod:`cnnum.machine.networks`).

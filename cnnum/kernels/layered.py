@@ -5,6 +5,12 @@ with dst_t == q. A layer's own feedback template is the term (q <- q); a templat
 another layer's output (the hexapod's CNN2 reading CNN1) is a term (q <- p). Terms that
 read constant inputs are folded into g_q by the caller, once per run.
 
+Every term of layer q reads its signal through layer q's boundary (the boundary is a
+setting of the template that runs, as on a chip). The padded buffer ``ypad`` holds one
+plane per layer, framed by its own boundary, then one plane per (source layer, other
+boundary) a coupling needs: a copy of the source's interior, reframed
+(``copy_of[e]`` is the layer whose outputs plane ``n_layers + e`` copies).
+
 The same Python source is compiled twice: a serial version for tiny networks (the robot
 controller's 2x3 grids, where thread start-up would dominate) and a parallel one for
 pictures.
@@ -40,8 +46,9 @@ def _derivative(x, ypad, g, K, dst, src, r, out):
                             out[q, i, j] += c * ypad[p, i + di, j + dj]
 
 
-def _refresh_outputs(x, ypad, r, fsr, kinds, values):
-    """Write y = f(x) into the padded buffers (clipping FSR states too) and fill frames."""
+def _refresh_outputs(x, ypad, r, fsr, kinds, values, copy_of):
+    """Write y = f(x) into the padded buffers (clipping FSR states too), fill frames, and
+    refresh the reframed copies (module doc)."""
     n_layers, h, w = x.shape
     for q in range(n_layers):
         for i in range(h):
@@ -55,6 +62,10 @@ def _refresh_outputs(x, ypad, r, fsr, kinds, values):
                     x[q, i, j] = v
                 ypad[q, i + r, j + r] = v
         fill_frame(ypad[q], r, kinds[q], values[q])
+    for e in range(copy_of.size):
+        p = n_layers + e
+        ypad[p, r:r + h, r:r + w] = ypad[copy_of[e], r:r + h, r:r + w]
+        fill_frame(ypad[p], r, kinds[p], values[p])
 
 
 def _max_change(a, b, dt):
@@ -83,7 +94,8 @@ def _derive(parallel, x, ypad, g, K, dst, src, r, out):
 
 
 @jit()
-def run(x, ypad, g, K, dst, src, r, fsr, kinds, values, dt, nsteps, method, tol, parallel):
+def run(x, ypad, g, K, dst, src, r, fsr, kinds, values, copy_of, dt, nsteps, method, tol,
+        parallel):
     """Advance (x, ypad) in place by up to ``nsteps`` steps; returns (steps, last max|dx/dt|).
 
     ``ypad`` must already hold f(x) with filled frames (call refresh_outputs first).
@@ -113,16 +125,16 @@ def run(x, ypad, g, K, dst, src, r, fsr, kinds, values, dt, nsteps, method, tol,
             x += dt * k1
         else:
             stage[:] = x_old + half * k1
-            refresh_outputs(stage, ypad, r, fsr, kinds, values)
+            refresh_outputs(stage, ypad, r, fsr, kinds, values, copy_of)
             _derive(parallel, stage, ypad, g, K, dst, src, r, k2)
             stage[:] = x_old + half * k2
-            refresh_outputs(stage, ypad, r, fsr, kinds, values)
+            refresh_outputs(stage, ypad, r, fsr, kinds, values, copy_of)
             _derive(parallel, stage, ypad, g, K, dst, src, r, k3)
             stage[:] = x_old + dt * k3
-            refresh_outputs(stage, ypad, r, fsr, kinds, values)
+            refresh_outputs(stage, ypad, r, fsr, kinds, values, copy_of)
             _derive(parallel, stage, ypad, g, K, dst, src, r, k4)
             x += sixth * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        refresh_outputs(x, ypad, r, fsr, kinds, values)
+        refresh_outputs(x, ypad, r, fsr, kinds, values, copy_of)
         done = step + 1
         if tol > 0.0:
             last = max_change(x, x_old, dt)

@@ -122,13 +122,13 @@ def derivative(x, g, K, dst, src, tables, fills, k, y):
     for t in range(K.shape[0]):
         q = dst[t]
         p = src[t]
-        table = tables[p]       # a coupled layer is read through its own (the source's)
-        for n in range(K.shape[1]):     # boundary, as cnnum.network does
+        table = tables[q]       # every term is read through the destination's boundary
+        for n in range(K.shape[1]):     # (cnnum.network's rule)
             w = K[t, n]
             if w != 0.0:
                 for c in range(n_cells):
                     idx = table[c, n]
-                    k[q, c] += w * (fills[p] if idx < 0 else y[p, idx])
+                    k[q, c] += w * (fills[q] if idx < 0 else y[p, idx])
 
 
 @jit()
@@ -196,14 +196,14 @@ def tick(x, u, g, bias, Kc, cdst, csrc, K, dst, src, tables, fills, fsr, dt, nst
     for t in range(Kc.shape[0]):
         d = cdst[t]
         s = csrc[t]
-        table = tables[s]
+        table = tables[d]
         for c in range(n_cells):
             acc = 0.0
             for n in range(Kc.shape[1]):
                 w = Kc[t, n]
                 if w != 0.0:
                     idx = table[c, n]
-                    acc += w * (fills[s] if idx < 0 else u[s, idx])
+                    acc += w * (fills[d] if idx < 0 else u[s, idx])
             g[d, c] += acc
     if rk4:
         rk4_advance(x, g, K, dst, src, tables, fills, fsr, dt, nsteps)

@@ -7,7 +7,7 @@ Rows (median and best microseconds per tick over repetitions; the load average i
 the machine may be shared):
   machine tick      bind the sensor vector, run to the next YIELD (IN, NIN, NRUN, NOUT,
                     OUT, YIELD, JMP), read the motor vector: the robot controller's path
-  small-net kernel  the machine's one-call network kernel (cnnum.machine.fastnet) called
+  small-net kernel  the ideal chip's small-network slot (cnnum.backends.ideal_network) called
                     directly: the machine's own overhead is the difference
   network direct    the same work with cnnum.network's simulator (set_input, advance,
                     output), the way the controller runs without the machine
@@ -106,11 +106,11 @@ def network_ticks():
 
 
 def kernel_ticks():
-    from cnnum.machine.fastnet import SmallNetwork
+    from cnnum.backends.ideal_network import TinySlot
 
     program = assemble(PROGRAM)
     t1, t2 = program.templates
-    net = SmallNetwork(Network([Layer("cnn1", t1), Layer("cnn2", t2, input="cnn1")]), (2, 3))
+    net = TinySlot(Network([Layer("cnn1", t1), Layer("cnn2", t2, input="cnn1")]), (2, 3))
     sensors = np.linspace(-0.9, 0.9, 6)
 
     def ticks(n):

@@ -28,6 +28,7 @@ import numpy as np
 from .dtypes import DTYPES
 from .errors import InputError, TemplateError
 from .kernels import layered, planar
+from .kernels.padding import neighbour_table
 from .signals import as_picture
 from .stability import check_dt
 from .template import Template, _grow, as_kernel
@@ -106,6 +107,11 @@ class Network:
     def names(self) -> list[str]:
         return [lay.name for lay in self.layers]
 
+    def flat(self, shape) -> FlatNetwork:
+        """The network on an array of ``shape`` as flat tables: what every small-network
+        slot (ideal, fixed-point, analog) runs its own arithmetic over."""
+        return FlatNetwork.of(self, shape)
+
     def simulator(self, shape, dtype: str = "float64", parallel: bool | None = None):
         return NetworkSimulator(self, shape, dtype, parallel)
 
@@ -127,6 +133,59 @@ class Network:
             sim.set_state(name, x)
         sim.advance(t=t_end, dt=dt, method=method, tol=tol)
         return sim
+
+
+@dataclass(frozen=True)
+class FlatNetwork:
+    """A network on a small array, flattened for one-call kernels
+    (:mod:`cnnum.kernels.smallnet`). Cells are numbered row-major; a tap list has
+    (2r+1)^2 entries in correlation order (tap n weights the cell at offset
+    divmod(n, 2r+1) - r).
+
+    ``tables[q]`` (cells, taps): the neighbour index of each tap through layer q's
+    boundary (the boundary rule: every term of layer q reads through it), -1 for a virtual
+    cell of a fixed boundary, whose value is ``fills[q]``; ``inputs[q]``: the layer whose
+    output is layer q's input, -1 for an external one; ``K``/``dst``/``src``: the terms on
+    layer outputs (own feedback, a coupled input, output couplings); ``Kc``/``cdst``/
+    ``csrc``: the terms on external inputs."""
+
+    shape: tuple
+    radius: int
+    tables: np.ndarray
+    fills: np.ndarray
+    inputs: np.ndarray
+    fsr: np.ndarray
+    bias: np.ndarray
+    K: np.ndarray
+    dst: np.ndarray
+    src: np.ndarray
+    Kc: np.ndarray
+    cdst: np.ndarray
+    csrc: np.ndarray
+
+    @classmethod
+    def of(cls, net: Network, shape) -> FlatNetwork:
+        shape = tuple(int(s) for s in shape)
+        r = net.radius
+        taps = (2 * r + 1) ** 2
+        bounds = [lay.template.boundary for lay in net.layers]
+
+        def kernels(terms):
+            return np.array([k.reshape(taps) for *_, k in terms], float).reshape(-1, taps)
+
+        return cls(
+            shape=shape, radius=r,
+            tables=np.stack([neighbour_table(shape, r, b.code) for b in bounds]),
+            fills=np.array([b.value if b.kind == "fixed" else 0.0 for b in bounds]),
+            inputs=np.array([-1 if lay.input is None else net.index[lay.input]
+                             for lay in net.layers], np.int64),
+            fsr=np.array([lay.template.model == "fsr" for lay in net.layers]),
+            bias=np.array([np.broadcast_to(np.asarray(lay.template.z, float), shape).ravel()
+                           for lay in net.layers]),
+            K=kernels(net.dynamic), dst=np.array([d for d, *_ in net.dynamic], np.int64),
+            src=np.array([s for _, s, _ in net.dynamic], np.int64),
+            Kc=kernels(net.constant), cdst=np.array([d for d, *_ in net.constant], np.int64),
+            csrc=np.array([s for _, s, _ in net.constant], np.int64))
 
 
 class NetworkSimulator:

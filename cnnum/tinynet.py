@@ -19,8 +19,6 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InputError
-from .kernels.config import FIXED
-from .kernels.padding import neighbour_table
 from .kernels.smallnet import euler_advance, gather, rk4_advance, tick
 from .network import Network
 
@@ -31,31 +29,18 @@ class TinySimulator:
     Mirrors the part of :class:`~cnnum.network.NetworkSimulator` a controller needs:
     ``set_input``, ``set_state``, ``advance(steps, dt)``, ``output``."""
 
-    MAX_CELLS = 64
+    MAX_CELLS = 1024
 
     def __init__(self, net: Network, shape):
         h, w = self.shape = tuple(int(s) for s in shape)
         if h * w > self.MAX_CELLS:
-            raise InputError(f"the tiny-network fast path is for at most {self.MAX_CELLS} "
+            raise InputError(f"the small-network fast path is for at most {self.MAX_CELLS} "
                              f"cells, got {shape}; use cnnum.network")
         self.net = net
-        r = net.radius
-        k2 = (2 * r + 1) ** 2
+        f = self.flat = net.flat(self.shape)
+        self.tables, self.fills, self.fsr, self.bias = f.tables, f.fills, f.fsr, f.bias
+        self.K, self.dst, self.src = f.K, f.dst, f.src
         n = len(net.layers)
-        self.tables = np.stack([neighbour_table(self.shape, r, lay.template.boundary.code)
-                                for lay in net.layers])
-        self.fills = np.array([lay.template.boundary.value if lay.template.boundary.code
-                               == FIXED else 0.0 for lay in net.layers])
-        self.K = np.array([k.reshape(k2) for _, _, k in net.dynamic], float).reshape(-1, k2)
-        self.dst = np.array([d for d, _, _ in net.dynamic], np.int64)
-        self.src = np.array([s for _, s, _ in net.dynamic], np.int64)
-        self.Kc = [(d, s, k.reshape(k2).astype(float)) for d, s, k in net.constant]
-        self._Kc = np.array([k for _, _, k in self.Kc], float).reshape(-1, k2)
-        self._cdst = np.array([d for d, _, _ in self.Kc], np.int64)
-        self._csrc = np.array([s for _, s, _ in self.Kc], np.int64)
-        self.fsr = np.array([lay.template.model == "fsr" for lay in net.layers])
-        self.bias = np.array([np.broadcast_to(np.asarray(lay.template.z, float), self.shape)
-                              .ravel() for lay in net.layers])
         self.x = np.zeros((n, h * w))
         self.u = np.zeros((n, h * w))
         self.g = self.bias.copy()
@@ -63,8 +48,9 @@ class TinySimulator:
         self._refresh_g()
 
     def _refresh_g(self):
+        f = self.flat
         self.g[:] = self.bias
-        for d, s, k in self.Kc:
+        for d, s, k in zip(f.cdst, f.csrc, f.Kc, strict=True):
             gather(self.u[s], self.tables[d], self.fills[d], k, self._tmp)
             self.g[d] += self._tmp
 
@@ -99,7 +85,8 @@ class TinySimulator:
         """``set_input`` (sensors scattered to ``cells``; ``sensor_layer`` -1 for none),
         ``advance`` (Euler or RK4) and the gathered outputs in one compiled call (the
         control loop's)."""
-        tick(self.x, self.u, self.g, self.bias, self._Kc, self._cdst, self._csrc, self.K,
+        f = self.flat
+        tick(self.x, self.u, self.g, self.bias, f.Kc, f.cdst, f.csrc, self.K,
               self.dst, self.src, self.tables, self.fills, self.fsr, float(dt), int(steps),
               sensors, int(sensor_layer), cells, out_layers, gains, out, method == "rk4")
         return out

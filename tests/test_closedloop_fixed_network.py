@@ -10,14 +10,16 @@ from cnnum.machine.networks import SteppedSlot
 from cnnum.network import Layer, Network
 from cnnum.template import Template
 
-BOUNDARIES = ["periodic", "zero-flux", "fixed -0.5", "fixed 0"]
+KINDS = ["periodic", "zero-flux", "fixed -0.5", "fixed 0"]
+BOUNDARIES = [*KINDS, "mixed"]      # mixed: each layer its own (the boundary rule)
 
 
-def random_network(rng, boundary, n_layers):
+def random_network(rng, boundary, n_layers, kinds=KINDS):
     layers = []
     for q in range(n_layers):
+        own = str(rng.choice(kinds)) if boundary == "mixed" else boundary
         t = Template(A=rng.uniform(-1.5, 1.5, (3, 3)), B=rng.uniform(-1.5, 1.5, (3, 3)),
-                     z=float(rng.uniform(-1, 1)), boundary=boundary,
+                     z=float(rng.uniform(-1, 1)), boundary=own,
                      model=rng.choice(["cy", "fsr"]), name=f"T{q}")
         src = None if q == 0 or rng.random() < 0.3 else f"l{int(rng.integers(q))}"
         layers.append(Layer(f"l{q}", t, src))
@@ -129,7 +131,7 @@ tick:
     assert isinstance(m.slots[0].inner, FixedNetwork)
 
 
-@pytest.mark.parametrize("boundary", ["zero-flux", "fixed -0.5"])
+@pytest.mark.parametrize("boundary", ["zero-flux", "fixed -0.5", "mixed"])
 def test_analog_slot_identical_to_stepped_slot(boundary):
     """The v1 analog model (program-step time): its fast slot equals stepping each layer."""
     from cnnum.backends.analog_network import AnalogNetwork
@@ -137,7 +139,7 @@ def test_analog_slot_identical_to_stepped_slot(boundary):
     rng = np.random.default_rng(11)
     for chip in ("ace16k@1", "ace4k@1"):
         for trial in range(2):
-            net = random_network(rng, boundary, 2)
+            net = random_network(rng, boundary, 2, ["zero-flux", "fixed -0.5", "fixed 0.3"])
             net = Network([Layer(lay.name, lay.template.replace(
                 A=np.clip(lay.template.A, -1, 1) * 0.5 + np.diag([0, 1, 0]),
                 B=np.clip(lay.template.B, -1, 1)), lay.input) for lay in net.layers])

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from cnnum import backends
+from cnnum.backends.ideal_network import TinySlot
 from cnnum.isa import assemble
 from cnnum.machine import Machine
-from cnnum.machine.fastnet import SmallNetwork
 from cnnum.machine.networks import SteppedSlot
 from cnnum.network import Layer, Network
 from cnnum.template import Template
@@ -75,14 +75,17 @@ def random_template(rng, boundary, model):
                     boundary=boundary, model=model)
 
 
-@pytest.mark.parametrize("boundary", ["periodic", "zero-flux", "fixed -0.5"])
+@pytest.mark.parametrize("boundary", ["periodic", "zero-flux", "fixed -0.5", "mixed"])
 @pytest.mark.parametrize("model", ["cy", "fsr"])
-def test_small_network_kernel_matches_the_simulator(boundary, model):
+@pytest.mark.parametrize("shape", [(3, 4), (24, 40)])
+def test_small_network_slot_matches_the_simulator(boundary, model, shape):
+    """The ideal chip's small-network slot (up to TinySimulator.MAX_CELLS cells) against
+    cnnum.network, mixed boundaries included (the boundary rule)."""
     rng = np.random.default_rng(7)
-    net = Network([Layer("a", random_template(rng, boundary, model)),
-                   Layer("b", random_template(rng, boundary, "cy"), input="a")])
-    shape = (3, 4)
-    fast, sim = SmallNetwork(net, shape), net.simulator(shape)
+    first, second = ("zero-flux", "fixed -0.5") if boundary == "mixed" else (boundary,) * 2
+    net = Network([Layer("a", random_template(rng, first, model)),
+                   Layer("b", random_template(rng, second, "cy"), input="a")])
+    fast, sim = TinySlot(net, shape), net.simulator(shape)
     for name, index in (("a", 0), ("b", 1)):
         x = rng.uniform(-1.5, 1.5, shape) if model == "cy" else rng.uniform(-1, 1, shape)
         fast.set_state(index, x)
@@ -134,3 +137,31 @@ def test_network_state_persists_and_nstate_sets_it(tick_program):
     first = m.output("motors").copy()
     m.run()
     assert not np.array_equal(first, m.output("motors"))
+
+
+
+@pytest.mark.parametrize("shape", [(2, 3), (33, 40)])
+def test_a_network_is_the_composition_of_its_layers_template_runs(shape):
+    """The boundary rule on the ideal chip: each layer stepped as its own template run
+    (SteppedSlot: a coupled input framed by the running template's boundary) equals the
+    chip's network slot (the small-network kernel, or cnnum.network past its size), for
+    layers with different boundaries. Euler: one step of each run is one network step."""
+    from cnnum.machine.networks import make_slot
+
+    rng = np.random.default_rng(21)
+    for first, second in [("fixed 0.4", "periodic"), ("zero-flux", "fixed -0.5"),
+                          ("periodic", "zero-flux")]:
+        net = Network([Layer("a", random_template(rng, first, "cy")),
+                       Layer("b", random_template(rng, second, "cy"), input="a")])
+        be = backends.get("ideal@1")
+        stepped, slot = SteppedSlot(be, net, shape, 0.1), make_slot(be, net, shape, 0.1).inner
+        x0 = rng.uniform(-1, 1, shape)
+        for s in (stepped, slot):
+            s.set_state(1, x0)
+        for _ in range(3):
+            u = rng.uniform(-1, 1, shape)
+            for s in (stepped, slot):
+                s.set_input(0, u)
+                s.advance(4, 0.1)
+            for q in (0, 1):
+                np.testing.assert_allclose(slot.output(q), stepped.output(q), atol=1e-12)

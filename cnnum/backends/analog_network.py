@@ -109,8 +109,6 @@ class ContinuousAnalogNetwork:
     """
 
     def __init__(self, backend, net, shape, dt: float):
-        from ..kernels.padding import neighbour_table
-
         backend.check_shape(shape)
         self.backend = backend
         self.shape = tuple(int(s) for s in shape)
@@ -118,26 +116,23 @@ class ContinuousAnalogNetwork:
         n = len(net.layers)
         cells = self.shape[0] * self.shape[1]
         loaded = [backend.load(lay.template) for lay in net.layers]
-        r = max(t.radius for t in loaded)
+        flat = net.flat(self.shape)
+        r = flat.radius
         k = (2 * r + 1) ** 2
         self.A = np.zeros((n, k, cells))
         self.B = np.zeros((n, k, cells))
         self.z = np.zeros((n, cells))
         self.inv_tau = np.zeros((n, cells))
-        self.tables = np.zeros((n, cells, k), np.int64)
+        self.tables, self.src = flat.tables, flat.inputs
         self.fills = np.zeros(n)
-        self.src = np.full(n, -1, np.int64)
-        for q, (lay, t) in enumerate(zip(net.layers, loaded, strict=True)):
+        for q, t in enumerate(loaded):
             eff = backend.effective_coefficients(t, self.shape)
             at = _embed(t.radius, r)
             self.A[q, at] = eff["A"].reshape(len(at), cells)
             self.B[q, at] = eff["B"].reshape(len(at), cells)
             self.z[q] = np.ravel(eff["z"])
             self.inv_tau[q] = np.ravel(eff["inv_tau"])
-            self.tables[q] = neighbour_table(self.shape, r, t.boundary.code)
             self.fills[q] = t.boundary.value
-            if lay.input is not None:
-                self.src[q] = net.index[lay.input]
         self.noise = float(backend.params["noise"])
         self.key = np.random.SeedSequence([backend.seed, _NOISE, 1 << 20, backend.runs]) \
             .generate_state(1, np.uint64)[0]

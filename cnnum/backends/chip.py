@@ -62,14 +62,6 @@ class ProfiledIdealBackend(ChipMixin, IdealBackend):
         self.check_template(template)
         return template
 
-    def network_simulator(self, network, shape, dt):
-        """Controller-sized networks run on the robot's own kernel, so a compiled
-        controller matches the direct one bit for bit (:mod:`.ideal_network`); None
-        otherwise (the machine's general slot)."""
-        from .ideal_network import ideal_network_simulator
-
-        return ideal_network_simulator(self, network, shape, dt)
-
     def _run(self, template, u, x0, t_end, dt, method, tol) -> RunResult:
         self.check_shape(x0.shape)
         return IdealBackend._run(self, template, u, x0, t_end, dt, method, tol)

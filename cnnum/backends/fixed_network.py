@@ -41,55 +41,8 @@ import numpy as np
 
 from .. import fixedpoint as fx
 from ..errors import StabilityError
-from ..kernels.config import jit
-from ..kernels.padding import neighbour_table
+from ..kernels.smallnet import fixed_advance, fixed_input_term
 from ..template import _grow
-
-
-@jit()
-def _correlate(K, values, table, fill, c):
-    s = np.int64(0)
-    for n in range(K.shape[0]):
-        w = K[n]
-        if w != 0:
-            t = table[c, n]
-            s += w * (fill if t < 0 else values[t])
-    return s
-
-
-@jit()
-def _input_term(Bq, uq, table, fill, gz, out):
-    for c in range(out.shape[0]):
-        out[c] = gz[c] + _correlate(Bq, uq, table, fill, c)
-
-
-@jit()
-def _advance(x, prev, gext, gz, Aq, Bq, src, tables, fills, shift, half, one, lo, hi,
-             nsteps):
-    """``nsteps`` integer steps of every layer (module doc); returns saturations."""
-    n_layers, n_cells = x.shape
-    nsat = 0
-    for _ in range(nsteps):
-        prev[:, :] = x
-        for q in range(n_layers):
-            s = src[q]
-            table = tables[q]
-            fill = fills[q]
-            for c in range(n_cells):
-                if s < 0:
-                    acc = gext[q, c]
-                else:
-                    acc = gz[q, c] + _correlate(Bq[q], prev[s], table, fill, c)
-                acc += _correlate(Aq[q], prev[q], table, fill, c)
-                if acc < lo:
-                    acc = lo
-                    nsat += 1
-                elif acc > hi:
-                    acc = hi
-                    nsat += 1
-                v = (acc + half) >> shift
-                x[q, c] = -one if v < -one else (one if v > one else v)
-    return nsat
 
 
 class FixedNetwork:
@@ -108,12 +61,12 @@ class FixedNetwork:
         n, r = len(net.layers), net.radius
         self.sat = fx.Saturations(strict=backend.strict)
         k2 = (2 * r + 1) ** 2
+        flat = net.flat(self.shape)
+        self.tables, self.src = flat.tables, flat.inputs
         self.Aq = np.zeros((n, k2), np.int64)
         self.Bq = np.zeros((n, k2), np.int64)
         self.gz = np.zeros((n, cells), np.int64)
         self.fills = np.zeros(n, np.int64)
-        self.tables = np.zeros((n, cells, k2), np.int64)
-        self.src = np.full(n, -1, np.int64)
         self.folded = []
         for q, lay in enumerate(net.layers):
             t = backend.load(lay.template)
@@ -123,9 +76,6 @@ class FixedNetwork:
             self.Bq[q] = _grow(f.Bq, r).astype(np.int64).ravel()
             self.gz[q] = np.broadcast_to(np.asarray(f.gz, np.int64), self.shape).ravel()
             self.fills[q] = int(fx.quantize_state(t.boundary.value, fmt))
-            self.tables[q] = neighbour_table(self.shape, r, t.boundary.code)
-            if lay.input is not None:
-                self.src[q] = net.index[lay.input]
         self.gext = self.gz.copy()
         for q in range(n):
             self.set_input(q, 0.0)   # an unset input is zero (a fixed boundary still counts)
@@ -143,7 +93,7 @@ class FixedNetwork:
 
     def set_input(self, index, values):
         uq = self._quantised(values)
-        _input_term(self.Bq[index], uq, self.tables[index], self.fills[index],
+        fixed_input_term(self.Bq[index], uq, self.tables[index], self.fills[index],
                     self.gz[index], self.gext[index])
 
     def set_state(self, index, values):
@@ -159,7 +109,7 @@ class FixedNetwork:
         return self.x.copy()
 
     def advance(self, steps, dt):
-        n = _advance(self.x, self.prev, self.gext, self.gz, self.Aq, self.Bq, self.src,
+        n = fixed_advance(self.x, self.prev, self.gext, self.gz, self.Aq, self.Bq, self.src,
                      self.tables, self.fills, self.fmt.Ft, self.half, self.fmt.one,
                      self.lo, self.hi, int(steps))
         self.saturations += int(n)

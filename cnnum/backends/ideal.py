@@ -30,6 +30,13 @@ class IdealBackend(Backend):
             raise InputError(f"unknown dtype {dtype!r}; allowed: float64, float32", field="dtype")
         self.dtype = DTYPES[dtype]
 
+    def network_simulator(self, network, shape, dt):
+        """Small float64 networks on the robot's own kernel, so a compiled controller
+        matches the direct one bit for bit; others on cnnum.network (:mod:`.ideal_network`)."""
+        from .ideal_network import ideal_network_slot
+
+        return ideal_network_slot(self, network, shape, dt)
+
     def _run(self, template: Template, u, x0, t_end, dt, method, tol) -> RunResult:
         check_dt(template.A, dt, method, f"template {template.name}")
         nsteps = max(1, int(round(t_end / dt)))

@@ -1,14 +1,13 @@
-"""The ideal chip's network slot for controller-sized networks: the robot's own fast path.
+"""The ideal chip's network slots: its float arithmetic over the one network model.
 
 A compiled controller on the ideal chip must walk the distance its controller walks when
-run directly, and PyBullet's contacts amplify a last-bit difference in a joint
-target into centimetres within seconds. So for the networks the direct path can run, the
-machine uses the very same kernel: :class:`cnnum.tinynet.TinySimulator` (float64,
-at most ``TinySimulator.MAX_CELLS`` cells; like :mod:`cnnum.network` it reads a coupled
-layer through the reading layer's boundary). The ideal chip keeps its stability check of
-dt for its integrator.
-For anything else :func:`ideal_network_simulator` returns None and the machine uses its
-general slot (:mod:`cnnum.machine.networks`).
+run directly, and PyBullet's contacts amplify a last-bit difference in a joint target
+into centimetres within seconds. So for small float64 networks the machine uses the very
+same kernel as the robot's direct path, :class:`cnnum.tinynet.TinySimulator` (at most
+``TinySimulator.MAX_CELLS`` cells); anything else (pictures, float32) runs on
+:class:`cnnum.network.NetworkSimulator`. Both follow :mod:`cnnum.network`'s boundary rule
+and integrate with the chip's ``network_method`` (Euler or RK4), after the stability
+check of dt for that integrator.
 """
 
 from __future__ import annotations
@@ -52,16 +51,34 @@ class TinySlot:
         self.sim.advance(steps, dt, self.method)
 
 
-def eligible(backend, net, shape) -> bool:
+class SimulatorSlot:
+    """The machine's slot interface over a NetworkSimulator (any size, float32 too)."""
+
+    def __init__(self, sim, net, method: str = "euler"):
+        self.sim = sim
+        self.names = net.names
+        self.method = method
+
+    def set_input(self, index, values):
+        self.sim.set_input(self.names[index], values)
+
+    def set_state(self, index, values):
+        self.sim.set_state(self.names[index], values)
+
+    def output(self, index):
+        return self.sim.output(self.names[index])
+
+    def advance(self, steps, dt):
+        self.sim.advance(steps=steps, dt=dt, method=self.method)
+
+
+def ideal_network_slot(backend, net, shape, dt):
+    """The slot of ``net`` on the ideal ``backend`` (module doc)."""
     from ..tinynet import TinySimulator
 
-    return (np.dtype(backend.dtype) == np.float64
-            and shape[0] * shape[1] <= TinySimulator.MAX_CELLS)
-
-
-def ideal_network_simulator(backend, net, shape, dt):
-    """A TinySlot where the direct path applies (module doc), else None."""
-    if not eligible(backend, net, shape):
-        return None
-    check_dt_for(net, dt, backend.network_method)
-    return TinySlot(net, shape, backend.network_method)
+    method = backend.network_method
+    check_dt_for(net, dt, method)
+    if np.dtype(backend.dtype) == np.float64 and shape[0] * shape[1] <= TinySimulator.MAX_CELLS:
+        return TinySlot(net, shape, method)
+    dtype = "float32" if np.dtype(backend.dtype) == np.float32 else "float64"
+    return SimulatorSlot(net.simulator(shape, dtype), net, method)

@@ -1,15 +1,18 @@
 """Small networks (a few cells per layer, the hexapod's controllers), one call per run.
 
-Two kernel families over the same flat tables:
-- uniform coefficients (the ideal model, :class:`cnnum.tinynet.TinySimulator`): Euler or
-  RK4 steps of every layer, and a whole control tick (sensors in, outputs gathered) in one
-  call (``tick``);
-- per-cell coefficients, FSR, counter-based noise (the analog chip, ``small_fsr_run``).
-
+Three kernel families over the same flat tables (:class:`cnnum.network.FlatNetwork`),
+one per chip arithmetic:
+- uniform float coefficients (the ideal model, :class:`cnnum.tinynet.TinySimulator`):
+  Euler or RK4 steps of every layer, and a whole control tick (sensors in, outputs
+  gathered) in one call (``tick``);
+- per-cell float coefficients, FSR, counter-based noise (the analog chip,
+  ``small_fsr_run``);
+- integers (the fixed-point chip, ``fixed_advance``: the contract is written in
+  :mod:`cnnum.backends.fixed_network`).
 
 The hexapod's controllers are two or three layers of six cells. At that size a general
-kernel's cost is all per call, so this one takes a whole network run (``nsteps`` Euler(-
-Maruyama) steps of every layer) at once, over flat tables:
+kernel's cost is all per call, so each kernel takes a whole network run at once. The
+analog family's tables:
 
 - ``tables[q]`` (cells, taps): the flat neighbour index of each tap of layer q's boundary,
   -1 for a virtual cell of a fixed boundary (value ``fills[q]``), as
@@ -216,3 +219,52 @@ def tick(x, u, g, bias, Kc, cdst, csrc, K, dst, src, tables, fills, fsr, dt, nst
             v = x[q, cells[i]]
             v = 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
             out[k * m + i] = gains[k] * v
+
+
+# --- integers: the fixed-point chip's small networks --------------------------------
+
+@jit()
+def _int_gather(K, values, table, fill, c):
+    s = np.int64(0)
+    for n in range(K.shape[0]):
+        w = K[n]
+        if w != 0:
+            t = table[c, n]
+            s += w * (fill if t < 0 else values[t])
+    return s
+
+
+@jit()
+def fixed_input_term(Bq, uq, table, fill, gz, out):
+    for c in range(out.shape[0]):
+        out[c] = gz[c] + _int_gather(Bq, uq, table, fill, c)
+
+
+@jit()
+def fixed_advance(x, prev, gext, gz, Aq, Bq, src, tables, fills, shift, half, one, lo, hi,
+             nsteps):
+    """``nsteps`` integer steps of every layer, the contract of
+    :mod:`cnnum.backends.fixed_network`; returns the accumulator saturations."""
+    n_layers, n_cells = x.shape
+    nsat = 0
+    for _ in range(nsteps):
+        prev[:, :] = x
+        for q in range(n_layers):
+            s = src[q]
+            table = tables[q]
+            fill = fills[q]
+            for c in range(n_cells):
+                if s < 0:
+                    acc = gext[q, c]
+                else:
+                    acc = gz[q, c] + _int_gather(Bq[q], prev[s], table, fill, c)
+                acc += _int_gather(Aq[q], prev[q], table, fill, c)
+                if acc < lo:
+                    acc = lo
+                    nsat += 1
+                elif acc > hi:
+                    acc = hi
+                    nsat += 1
+                v = (acc + half) >> shift
+                x[q, c] = -one if v < -one else (one if v > one else v)
+    return nsat

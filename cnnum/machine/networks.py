@@ -3,21 +3,20 @@
 A network slot keeps its layers' states between runs: a robot controller's CNNs run a
 few Euler steps per control tick and carry on from there at the next tick.
 
-On the ideal backends the slot is a :class:`cnnum.network.NetworkSimulator` (all layers in
-one compiled kernel). A backend's ``network_simulator(network, shape, dt)`` may give its
-own slot (None, the default, where it declines a network); otherwise every layer is
+Every backend supplies its arithmetic as a slot over the one network model
+(:mod:`cnnum.network`): ``backend.network_simulator(network, shape, dt)``. A backend
+without one (the base default returns None) gets :class:`SteppedSlot`: every layer
 stepped through ``backend.run`` one step at a time, all layers reading the outputs of the
-previous step: the same forward-Euler scheme as the simulator.
+previous step. That composition of template runs is also the definition the chips' fast
+slots are tested against.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..backends.ideal_network import check_dt_for
 from ..errors import MachineError
 from ..network import Layer, Network
-from .fastnet import SMALL, SmallNetwork
 
 
 def build_network(program, spec) -> Network:
@@ -38,19 +37,11 @@ def network_slot(machine, spec):
 
 def make_slot(backend, net, shape, dt):
     """The network slot a backend gives ``net`` on an array of ``shape`` at step ``dt``:
-    its own simulator where it has one, else the ideal fast paths or per-layer stepping."""
+    its own where it has one, else per-layer stepping."""
     inner = backend.network_simulator(net, shape, dt)
-    if inner is not None:   # a backend's simulator may decline a network (returns None)
-        return CheckedSlot(inner, net, dt)
-    if backend.kind == "ideal":
-        method = backend.network_method
-        check_dt_for(net, dt, method)
-        if method == "euler" and shape[0] * shape[1] <= SMALL \
-                and all(np.isscalar(lay.template.z) for lay in net.layers):
-            return CheckedSlot(SmallNetwork(net, shape, backend.dtype), net, dt)
-        dtype = "float32" if backend.dtype == np.float32 else "float64"
-        return CheckedSlot(SimulatorSlot(net.simulator(shape, dtype), net, method), net, dt)
-    return CheckedSlot(SteppedSlot(backend, net, shape, dt), net, dt)
+    if inner is None:
+        inner = SteppedSlot(backend, net, shape, dt)
+    return CheckedSlot(inner, net, dt)
 
 
 class CheckedSlot:
@@ -88,25 +79,6 @@ class CheckedSlot:
         self.inner.advance(steps, self.dt)
         self.last_steps = steps
         return steps * self.dt
-
-
-class SimulatorSlot:
-    def __init__(self, sim, net, method: str = "euler"):
-        self.sim = sim
-        self.names = net.names
-        self.method = method
-
-    def set_input(self, index, values):
-        self.sim.set_input(self.names[index], values)
-
-    def set_state(self, index, values):
-        self.sim.set_state(self.names[index], values)
-
-    def output(self, index):
-        return self.sim.output(self.names[index])
-
-    def advance(self, steps, dt):
-        self.sim.advance(steps=steps, dt=dt, method=self.method)
 
 
 class SteppedSlot:

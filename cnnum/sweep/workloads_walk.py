@@ -52,17 +52,14 @@ class ChipBrain:
     """A CNN controller in a chip's network slot, behind the robot's Brain interface."""
 
     def __init__(self, ctrl, control_hz: float, seed: int, backend):
-        from ..machine.networks import CheckedSlot, SteppedSlot, make_slot
+        from ..machine.networks import make_slot
 
         net, shape = ctrl.network, tuple(ctrl.arrangement.shape)
         self.backend = backend
         backend.auto_io = False            # values stay on chip; io_in/io_out are explicit
         self.dt = ctrl.dt(control_hz)
         self.steps = ctrl.euler_steps
-        try:
-            self.slot = make_slot(backend, net, shape, self.dt)
-        except ImportError:                # a backend's own network model not there yet
-            self.slot = CheckedSlot(SteppedSlot(backend, net, shape, self.dt), net, self.dt)
+        self.slot = make_slot(backend, net, shape, self.dt)
         self.shape = shape
         x0 = ctrl.x0(np.random.default_rng(seed))
         for q in range(len(net.layers)):

@@ -129,7 +129,9 @@ def test_a_bare_model_has_every_declared_feature():
     net = Network([Layer("x", cnnum.library.get("LOGNOT"))])
     assert (b.profile, b.auto_io, b.dtype, b.coefficient_format) == (None, True, np.float64,
                                                                      ("f64", 0))
-    assert b.network_simulator(net, (2, 3), 0.1) is None     # the machine's general slot
+    # the base default: None, the machine's stepped composition; the ideal model has its own
+    assert backends.Backend.network_simulator(b, net, (2, 3), 0.1) is None
+    assert type(b.network_simulator(net, (2, 3), 0.1)).__name__ == "TinySlot"
     assert b.run(cnnum.library.get("LOGNOT"), np.ones((4, 4)), t_end=1).chip_time == 0.0
     assert backends.get("castle12").coefficient_format == ("q32", 9)
     assert chip("ace16k").profile.label == "ace16k@2"

@@ -196,6 +196,7 @@ class Motors:
         self.targets = self.lo + 0.5 * self.span
         self.speeds: list[float] = []     # |joint speed| peak of each physics step
         self.record = False
+        self._states = None     # the joint states read since the last physics step, if any
 
     def to_angles(self, norm: np.ndarray) -> np.ndarray:
         """[-1, 1] -> each joint's range, linearly (internal 6 first, then external 6)."""
@@ -219,7 +220,7 @@ class Motors:
         r = self.robot
         for _ in range(n):
             if self.servo or self.record:
-                states = p.getJointStates(r.body, r.joints, physicsClientId=r.cid)
+                states = self._states or self.joint_states()
             if self.servo:
                 q = np.fromiter((s[0] for s in states), float, 12)
                 v = np.clip(self.sim.servo_gain * (self.targets - q), -self.vmax, self.vmax)
@@ -229,6 +230,7 @@ class Motors:
             if self.record:          # the speeds the last step left (one read serves both)
                 self.speeds.append(max(abs(s[1]) for s in states))
             p.stepSimulation(physicsClientId=r.cid)
+            self._states = None
 
     def speed_report(self) -> dict:
         """99th percentile and maximum of the joints' speed over the recorded steps (rad/s):
@@ -240,10 +242,16 @@ class Motors:
         return {"joint_speed_p99": float(np.percentile(v, 99)),
                 "joint_speed_max": float(v.max()), "joint_speed_limit": float(self.vmax)}
 
+    def joint_states(self):
+        """All 12 joints' states (internal first), read once between physics steps: the
+        sensors and the next step's servo loop share one read."""
+        r = self.robot
+        self._states = p.getJointStates(r.body, r.joints, physicsClientId=r.cid)
+        return self._states
+
     def internal_angles(self) -> np.ndarray:
-        states = p.getJointStates(self.robot.body, self.robot.internal,
-                                  physicsClientId=self.robot.cid)
-        return np.array([s[0] for s in states])
+        states = self._states or self.joint_states()
+        return np.array([s[0] for s in states[:6]])
 
     def normalised_internal(self) -> np.ndarray:
         lo, hi = self.robot.internal_range

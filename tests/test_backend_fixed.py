@@ -202,3 +202,64 @@ def test_mean_error_against_ideal_fsr_shrinks_with_state_bits():
               for b in range(6, 17, 2)]
     assert all(a > b for a, b in zip(errors, errors[1:], strict=False)), errors
     assert errors[-1] < 1e-4 < errors[0]
+
+
+def _ties(rng, shape, Fs):
+    """Values exactly half an LSB between two state levels, (k + 1/2) / 2^Fs, both signs."""
+    k = rng.integers(-2**Fs, 2**Fs, shape)
+    return (k + 0.5) / 2.0**Fs
+
+
+def _half_up(v, Fs):
+    """Half-up rounding, the likeliest wrong rule: it differs from half-to-even on ties."""
+    return np.floor(np.asarray(v) * 2**Fs + 0.5)
+
+
+@pytest.mark.parametrize("state_bits, h", [(12, 0.125), (8, 0.25)])
+def test_exact_half_lsb_ties_round_half_to_even(state_bits, h):
+    """Inputs, initial states, boundary value, coefficients and bias all on exact ties of
+    their grids: the chip rounds each half to even, as its twin (Python's round) does;
+    half-up rounding of the same inputs would give other levels (checked, so these inputs
+    can tell the two apart)."""
+    rng = np.random.default_rng(state_bits)
+    Fs, Ft = state_bits - 2, 9
+    shape = (7, 9)
+    u, x0 = _ties(rng, shape, Fs), _ties(rng, shape, Fs)
+    assert np.any(np.rint(u * 2**Fs) != _half_up(u, Fs))
+    # coefficients with h*A*2^Ft and h*z*2^(Fs+Ft) an exact half
+    A = (rng.integers(-200, 200, (3, 3)) + 0.5) / (h * 2**Ft)
+    A[1, 1] = (rng.integers(-200, 200) + 0.5) / (h * 2**Ft) - (1 - h) / h
+    B = (rng.integers(-200, 200, (3, 3)) + 0.5) / (h * 2**Ft)
+    z = (rng.integers(-2000, 2000) + 0.5) / (h * 2**(Fs + Ft))
+    value = float((rng.integers(-2**Fs, 2**Fs) + 0.5) / 2**Fs)
+    chip = castle(strict=False, state_bits=state_bits, h=h, template_frac=Ft,
+                  on_coef_overflow="clamp")
+    t = cnnum.Template(A=A, B=B, z=z, boundary=f"fixed {value!r}", model="fsr")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SaturationWarning)
+        result = chip.run(t, u, x0, t_end=5 * h, dt=h)
+    expected, *_ = fixed_run_naive(A, B, z, u, x0, steps=5, h=h, state_bits=state_bits,
+                                   template_frac=Ft, boundary="fixed", boundary_value=value)
+    assert np.array_equal(result.output * 2**Fs, np.array(expected, dtype=float))
+
+
+def test_exact_ties_on_the_network_slot_too():
+    """The fixed-point network slot quantises its inputs and states with the same rule:
+    a one-layer network on tie inputs equals the integer twin."""
+    from cnnum.backends.fixed_network import FixedNetwork
+    from cnnum.network import Layer, Network
+
+    rng = np.random.default_rng(3)
+    Fs, h = 10, 0.125
+    shape = (2, 3)
+    A = np.round(rng.uniform(-1, 1, (3, 3)), 3)
+    B = np.round(rng.uniform(-1, 1, (3, 3)), 3)
+    t = cnnum.Template(A=A, B=B, z=0.25, boundary="zero-flux", model="fsr")
+    chip = castle(strict=False)
+    u, x0 = _ties(rng, shape, Fs), _ties(rng, shape, Fs)
+    slot = FixedNetwork(chip, Network([Layer("a", t)]), shape, h)
+    slot.set_input(0, u)
+    slot.set_state(0, x0)
+    slot.advance(4, h)
+    expected, *_ = fixed_run_naive(A, B, 0.25, u, x0, steps=4, h=h, boundary="zero-flux")
+    assert np.array_equal(slot.states()[0].reshape(shape), np.array(expected))

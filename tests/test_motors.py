@@ -59,3 +59,21 @@ def test_mass_factor_and_heading_change_the_world(files):
     turned = build(dataclasses.replace(sim, initial_yaw_deg=30.0))
     q = p.getBasePositionAndOrientation(turned.body, physicsClientId=turned.cid)[1]
     assert np.degrees(p.getEulerFromQuaternion(q)[2]) == pytest.approx(30.0)
+
+
+def test_the_sensors_read_joint_angles_normalised_to_their_range(files):
+    """Set each internal joint to its range's ends, middle and a quarter: the sensors read
+    -1, +1, 0 and -0.5 (an independent statement of the normalisation)."""
+    from cnnum.robot.world import Motors
+
+    sim = files["cpg_v2"].simulation
+    robot = build(sim)
+    motors = Motors(robot, sim)
+    lo, hi = robot.internal_range
+    for angle, want in ((lo, -1.0), (hi, 1.0), ((lo + hi) / 2, 0.0),
+                        (lo + (hi - lo) / 4, -0.5)):
+        for j in robot.internal:
+            p.resetJointState(robot.body, j, angle, physicsClientId=robot.cid)
+        motors._states = None            # the world was changed behind the motors' back
+        np.testing.assert_allclose(motors.normalised_internal(), np.full(6, want),
+                                   atol=1e-12)

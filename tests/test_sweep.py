@@ -116,3 +116,38 @@ def test_sweep_on_a_local_dask_cluster_gives_the_same_csv(tmp_path):
                   progress=False)
     inline, dask = (tmp_path / d / "results.csv" for d in ("inline", "dask"))
     assert inline.read_text() == dask.read_text()
+
+
+def test_error_rate_equals_a_direct_count_where_it_is_not_zero(tmp_path):
+    """The recorded error_rate is the fraction of decided cells whose sign differs from the
+    ideal model's, counted here directly on the same pictures, chip instances and bits;
+    at 4 state bits castle12 gets cells wrong, so the count is above 0."""
+    import numpy as np
+
+    from cnnum import api, backends, library
+    from cnnum.sweep.workloads import TemplatesWorkload, _inputs
+
+    spec = load_spec(write(tmp_path, SPEC))
+    run_sweep(spec, tmp_path / "a", workers=1, progress=False)
+    rows = read(tmp_path / "a" / "results.csv")
+    pictures = TemplatesWorkload({"kind": "templates", "templates": ["EDGE"],
+                                 "pictures": {"count": 1, "shape": [12, 12], "seed": 3}}
+                                ).pictures()
+    above_zero = 0
+    for row in rows:
+        if int(row["fixed.state_bits"]) != 4:
+            continue
+        t = library.get(row["case"])
+        chip = backends.get("castle12", seed=int(row["seed"]),
+                            overrides={"fixed.state_bits": 4})
+        wrong = []
+        for p, q in pictures:
+            u, x0 = _inputs(t, p, q)
+            ref = api.run(t, u, x0).output
+            out = chip.run(t, u, x0).output
+            decided = ref != 0
+            wrong.append(np.count_nonzero((out > 0)[decided] != (ref > 0)[decided])
+                         / np.count_nonzero(decided))
+        assert float(row["error_rate"]) == pytest.approx(np.mean(wrong), abs=1e-12)
+        above_zero += np.mean(wrong) > 0
+    assert above_zero >= 1

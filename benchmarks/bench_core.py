@@ -65,20 +65,20 @@ def _calibrate(fn, target):
 
 def _time_pair(fa, fb, reps, target):
     """Per-call seconds of fa and fb, timed alternately (so both see the same machine
-    load): (best a, median a, best b, median b, best a in process CPU seconds) over
+    load): (best a, median a, best b, median b, best a and best b in process CPU seconds) over
     ``reps`` timings of ~target s each."""
     na, nb = _calibrate(fa, target), _calibrate(fb, target)
-    ta, tb, ca = [], [], []
+    ta, tb, ca, cb = [], [], [], []
     for _ in range(reps):
-        for fn, n, out in ((fa, na, ta), (fb, nb, tb)):
+        for fn, n, out, cpu in ((fa, na, ta, ca), (fb, nb, tb, cb)):
             c = time.process_time()
             t = time.perf_counter()
             for _ in range(n):
                 fn()
             out.append((time.perf_counter() - t) / n)
-            if out is ta:
-                ca.append((time.process_time() - c) / n)
-    return min(ta), statistics.median(ta), min(tb), statistics.median(tb), min(ca)
+            cpu.append((time.process_time() - c) / n)
+    return (min(ta), statistics.median(ta), min(tb), statistics.median(tb), min(ca),
+            min(cb))
 
 
 def reference_run(x, g, A, dt, nsteps, mode, value):
@@ -120,13 +120,16 @@ def bench_kernel(n, dtype, name, boundary, reps, target, guard):
         reference_run(xr, g, A, DT, nr, mode, value)
 
     free_before = guard(numba.get_num_threads())
-    best_c, med_c, best_r, med_r, cpu_c = _time_pair(run_cnnum, run_ref, reps, target)
+    best_c, med_c, best_r, med_r, cpu_c, cpu_r = _time_pair(run_cnnum, run_ref, reps, target)
     free_after = guard(numba.get_num_threads())
     # Same steps, same answer (a sanity check, not the test suite).
     a = x0.copy()
     planar.euler_run(a, g, A, DT, 20, False, kind, value, 0.0)
     b = reference_run(x0.copy(), g, A, DT, 20, mode, value)
     err = float(np.max(np.abs(a.astype(float) - b)))
+    # float32 sums in another order than scipy: a few ulps per step, far below 1e-4
+    tol = 1e-4 if dtype == np.float32 else 1e-10
+    assert err < tol, f"{n}x{n} {np.dtype(dtype).name} {name}: differs from scipy by {err:g}"
     work_c, work_r = cells * nk / 1e9, cells * nr / 1e9
     return {"size": f"{n}x{n}", "dtype": np.dtype(dtype).name, "template": name,
             "boundary": boundary, "cnnum_Gcs": work_c / best_c, "ref_Gcs": work_r / best_r,
@@ -134,6 +137,8 @@ def bench_kernel(n, dtype, name, boundary, reps, target, guard):
             "cnnum_median_Gcs": work_c / med_c, "ref_median_Gcs": work_r / med_r,
             "ratio_median": (work_c / med_c) / (work_r / med_r),
             "cnnum_Gcs_per_cpu_s": work_c / cpu_c,
+            # the same ratio per CPU second: cnnum uses every thread, scipy one
+            "ratio_per_cpu_s": (work_c / cpu_c) / (work_r / cpu_r),
             "us_per_step": best_c / nk * 1e6, "steps_per_call": nk,
             "free_threads_before_after": [free_before, free_after],
             "max_abs_diff_20_steps": err}
@@ -202,10 +207,11 @@ def main(argv=None):
           f"{', no contention guard' if args.no_guard else ''}")
     print("G/s: best timing; free thr: threads the kernel's guard would use before/after the "
           "row (fewer when the cores are busy); G/cpu-s: cnnum cell-steps per CPU second of "
-          "this process (all threads)")
+          "this process (all threads); ratio/cpu-s: the ratio per CPU second (scipy runs on "
+          "one thread, cnnum on all: quote this one beside the wall-clock ratio)")
     head = (f"{'size':>9} {'dtype':>7} {'template':>8} {'cnnum G/s':>10} {'ref G/s':>8} "
             f"{'ratio':>6} {'us/step':>8}   {'(medians: cnnum':>15} {'ref':>6} {'ratio)':>6} "
-            f"{'free thr':>8} {'G/cpu-s':>7}")
+            f"{'free thr':>8} {'G/cpu-s':>7} {'ratio/cpu-s':>11}")
     print(head)
     for n in sizes:
         for dtype in (np.float32, np.float64):
@@ -216,7 +222,8 @@ def main(argv=None):
                 print(f"{row['size']:>9} {row['dtype']:>7} {name:>8} {row['cnnum_Gcs']:10.2f} "
                       f"{row['ref_Gcs']:8.3f} {row['ratio']:6.1f} {row['us_per_step']:8.1f}   "
                       f"{row['cnnum_median_Gcs']:15.2f} {row['ref_median_Gcs']:6.3f} "
-                      f"{row['ratio_median']:6.1f} {free:>8} {row['cnnum_Gcs_per_cpu_s']:7.2f}",
+                      f"{row['ratio_median']:6.1f} {free:>8} {row['cnnum_Gcs_per_cpu_s']:7.2f} "
+                      f"{row['ratio_per_cpu_s']:11.1f}",
                       flush=True)
     info["load_after"] = os.getloadavg()
     info["threading_layer"] = numba.threading_layer()
@@ -227,6 +234,7 @@ def main(argv=None):
         result["apply"] = ap_res
         for which in ("first", "second"):
             r = ap_res[which]
+            assert not r["heavy"], f"the apply path loaded heavy modules: {r['heavy']}"
             print(f"cnnum.apply 256x256, {which} process: {r['wall_s']:.2f} s wall "
                   f"(import {r['import_s']:.2f} s, apply {r['apply_s']:.2f} s); "
                   f"heavy modules loaded: {r['heavy'] or 'none'}")

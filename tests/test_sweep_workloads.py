@@ -135,7 +135,6 @@ def test_tiny_walk_sweep_row_has_the_settings(tmp_path):
     assert row["valid"] == 1 and math.isfinite(row["distance"]) and row["chip_time"] > 0
 
 
-@pytest.mark.slow
 def test_walk_on_the_ideal_chip_is_close_to_the_direct_controller():
     direct = build({"kind": "walk", "controller": "evolved_v1", "seconds": 5,
                     "brain": "direct"}).evaluate("ideal", {}, 0)[0]
@@ -154,7 +153,6 @@ def test_walk_stops_at_low_state_bits_on_castle():
     assert abs(low["distance"]) < 0.5 < high["distance"]
 
 
-@pytest.mark.slow
 def test_walk_on_an_analog_chip_instance_is_reproducible():
     w = build({"kind": "walk", "controller": "evolved_v1", "seconds": 2})
     ov = {"resources.boundaries": ["fixed", "zero-flux", "periodic"]}

@@ -88,7 +88,7 @@ def test_ace16k_mismatch_answer(tmp_path):
 @pytest.mark.slow
 def test_tuned_edge_answer(tmp_path, restore_library):
     """tuned-edge-ace16k.yaml: EDGE -> EDGE_ACE16K at mismatch 0.1: 0.066 -> 0.031, at 0.2:
-    0.152 -> 0.094 (the tuned template halves the error at 10 %, a third less at 20 %)."""
+    0.152 -> 0.094 (the tuned template halves the error at 10 %, 38 % less at 20 %)."""
     means, _ = sweep_means("tuned-edge-ace16k", tmp_path, "analog.weight_mismatch", [0.1, 0.2])
     assert_printed(means[(0.1, "EDGE", "error_rate")], "0.066")
     assert_printed(means[(0.1, "EDGE_ACE16K", "error_rate")], "0.031")

@@ -85,3 +85,23 @@ def test_bundled_tuned_template_is_not_in_the_default_library_but_loads():
     path = data.path("programs", "templates", "tuned", "edge_ace16k.yaml")
     assert library.add_file(path) == ["EDGE_ACE16K"]
     assert "held-out" in path.read_text()
+
+
+def test_the_bundled_tuned_templates_held_out_claim_reproduces():
+    """The file's header claims 'held-out seeds 0..3: error rate 0.068142 -> 0.027127' on
+    the chip it was tuned for (ace16k as it was then: profile version 1): recomputed from
+    the parameters the header records, on the held-out instances."""
+    import re
+
+    from cnnum import data
+    from cnnum.tune.objective import score
+
+    text = data.path("programs", "templates", "tuned", "edge_ace16k.yaml").read_text()
+    before, after = map(float, re.search(r"held-out seeds 0\.\.3: error rate (\S+) -> (\S+)",
+                                         text).groups())
+    x = [float(v) for v in re.search(r"#   tuned:\s+\[([^\]]+)\]", text).group(1).split(",")]
+    held = Objective("EDGE", chip="ace16k@1", overrides={"analog.weight_mismatch": 0.1},
+                     instances=4, pictures=2, shape=(24, 24), seed_base=0)
+    assert f"{score(held, held.start())['error_rate']:.5g}" == f"{before:.5g}"
+    assert f"{score(held, x)['error_rate']:.5g}" == f"{after:.5g}"
+    assert after < 0.5 * before                 # the README's "halves the error" at 10 %

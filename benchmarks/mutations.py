@@ -1,0 +1,162 @@
+"""Plant one-line bugs, one at a time, and see whether the tests that should catch each do.
+
+    .venv/bin/python benchmarks/mutations.py              # every mutant (minutes each)
+    .venv/bin/python benchmarks/mutations.py --list
+    .venv/bin/python benchmarks/mutations.py --only ga-parents,sensor-offset
+
+Each mutant is applied to a fresh copy of the working tree (tracked and untracked files
+that git does not ignore), with its own empty numba cache, and the tests named for it
+run there (default suite selection: slow tests stay deselected, as in CI). A mutant the
+tests fail on is killed; one they pass is a hole in the specification. Not run by CI;
+add a mutant whenever a bug is fixed, so the bug cannot come back unnoticed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@dataclass(frozen=True)
+class Mutant:
+    name: str
+    file: str
+    old: str          # must occur exactly once in the file
+    new: str
+    tests: tuple      # pytest arguments, relative to the repository root
+    why: str
+
+
+MUTANTS = [
+    Mutant("state-rounding-half-up", "cnnum/fixedpoint.py",
+           "return np.rint(np.asarray(v, dtype=np.float64) * float(1 << frac_bits))",
+           "return np.floor(np.asarray(v, dtype=np.float64) * float(1 << frac_bits) + 0.5)",
+           ("tests/test_backend_fixed.py",), "half-to-even state rounding replaced by half-up"),
+    Mutant("accumulator-truncates", "cnnum/kernels/smallnet.py",
+           "v = (acc + half) >> shift", "v = acc >> shift",
+           ("tests/test_closedloop_fixed_network.py",),
+           "the network slot's accumulator shift ignores the rounding setting"),
+    Mutant("ga-parents", "cnnum/evolve/ga.py",
+           "crossover(rng, elite[i], elite[j], cfg.crossover_points)",
+           "crossover(rng, population[i], population[j], cfg.crossover_points)",
+           ("tests/test_evolve_ga.py",), "children bred from the population, not the elite"),
+    Mutant("sensor-offset", "cnnum/robot/world.py",
+           "return 2.0 * (self.internal_angles() - lo) / (hi - lo) - 1.0",
+           "return 2.0 * (self.internal_angles() - lo) / (hi - lo) - 0.98",
+           ("tests/test_motors.py", "tests/test_robot_episode.py"),
+           "a 2 % offset in the sensor normalisation"),
+    Mutant("servo-limit", "cnnum/robot/world.py",
+           "np.clip(self.sim.servo_gain * (self.targets - q), -self.vmax, self.vmax)",
+           "np.clip(self.sim.servo_gain * (self.targets - q), -2 * self.vmax, 2 * self.vmax)",
+           ("tests/test_motors.py",), "the v2 motors' hard speed limit doubled"),
+    Mutant("error-rate-zero", "cnnum/sweep/workloads.py",
+           "rows.append(dict(case=name, error_rate=float(np.mean(errors)),",
+           "rows.append(dict(case=name, error_rate=0.0,",
+           ("tests/test_sweep.py",), "the template sweep's error_rate forced to 0"),
+    Mutant("boundary-rule", "cnnum/kernels/smallnet.py",
+           "table = tables[q]       # every term is read through the destination's boundary",
+           "table = tables[p]       # every term is read through the destination's boundary",
+           ("tests/test_robot_tinycnn.py", "tests/test_machine_network.py"),
+           "the small-network kernel reads a coupled layer through the source's boundary"),
+    Mutant("reframe-skipped", "cnnum/network.py",
+           "if s == d or _same(frames[s], b):", "if True:",
+           ("tests/test_kernels_layered.py",),
+           "cnnum.network reads a coupled layer through the source's boundary"),
+    Mutant("rk4-weights", "cnnum/kernels/smallnet.py",
+           "(k1[q, c] + 2.0 * k2[q, c] + 2.0 * k3[q, c]",
+           "(k1[q, c] + 1.0 * k2[q, c] + 3.0 * k3[q, c]",
+           ("tests/test_robot_tinycnn.py", "tests/test_time_semantics.py"),
+           "RK4's stage weights wrong (still consistent to first order)"),
+    Mutant("noise-per-step", "cnnum/backends/analog_network.py",
+           "amp = np.full(len(self.x), self.noise * np.sqrt(h))",
+           "amp = np.full(len(self.x), self.noise * h)",
+           ("tests/test_time_semantics.py",),
+           "analog network noise scaled per step instead of per sqrt(tau)"),
+    Mutant("dac-levels", "cnnum/backends/analog.py",
+           "n = 2 ** bits - 1", "n = 2 ** bits",
+           ("tests/test_backend_analog.py",), "the analog I/O grid has one level too many"),
+    Mutant("invalid-ranking", "cnnum/evolve/evaluation.py",
+           "float(sim.invalid_fitness) - (len(bad) - 1)", "float(sim.invalid_fitness)",
+           ("tests/test_evolve_evaluation.py",),
+           "more invalid walks no longer rank a genome lower"),
+    Mutant("initial-state-seed", "cnnum/robot/episode.py",
+           "self.sim.set_states(ctrl.x0(np.random.default_rng(seed)))",
+           "self.sim.set_states(ctrl.x0(np.random.default_rng(seed + 1)))",
+           ("tests/test_motors.py", "tests/test_bundled_controllers.py"),
+           "the controller's initial states drawn from another seed"),
+]
+
+
+def copy_tree(dst: Path) -> None:
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT,
+                           capture_output=True, text=True, check=True).stdout.splitlines()
+    for rel in files:
+        src = ROOT / rel
+        if src.is_file():
+            (dst / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dst / rel)
+
+
+def run_mutant(m: Mutant, timeout: float) -> tuple[str, float]:
+    with tempfile.TemporaryDirectory(prefix=f"mutant-{m.name}-") as tmp:
+        tmp = Path(tmp)
+        copy_tree(tmp)
+        path = tmp / m.file
+        text = path.read_text()
+        if text.count(m.old) != 1:
+            return f"not applied ({text.count(m.old)} matches: update the mutant)", 0.0
+        path.write_text(text.replace(m.old, m.new))
+        env = {**os.environ, "PYTHONPATH": str(tmp), "NUMBA_CACHE_DIR": str(tmp / ".numba")}
+        t0 = time.perf_counter()
+        try:
+            r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p",
+                                "no:cacheprovider", *m.tests], cwd=tmp, env=env,
+                               capture_output=True, text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return "timed out", time.perf_counter() - t0
+        wall = time.perf_counter() - t0
+        if r.returncode == 0:
+            return "SURVIVED", wall
+        if r.returncode == 1:
+            return "killed", wall
+        return f"killed (pytest exit {r.returncode}: errors, not failures)", wall
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--list", action="store_true")
+    ap.add_argument("--only", help="comma-separated mutant names")
+    ap.add_argument("--timeout", type=float, default=900.0, help="seconds per mutant")
+    args = ap.parse_args(argv)
+    chosen = MUTANTS
+    if args.only:
+        names = args.only.split(",")
+        unknown = set(names) - {m.name for m in MUTANTS}
+        if unknown:
+            print(f"unknown mutants: {', '.join(sorted(unknown))}", file=sys.stderr)
+            return 2
+        chosen = [m for m in MUTANTS if m.name in names]
+    if args.list:
+        for m in chosen:
+            print(f"{m.name:24} {m.file}: {m.why}")
+        return 0
+    killed = 0
+    for m in chosen:
+        verdict, wall = run_mutant(m, args.timeout)
+        killed += verdict.startswith("killed")
+        print(f"{m.name:24} {verdict:12} {wall:6.0f} s  {m.why}", flush=True)
+    print(f"kill rate: {killed}/{len(chosen)}")
+    return 0 if killed == len(chosen) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -135,3 +135,19 @@ def test_ace16k_mismatch_walk_answer(tmp_path):
     d = values[(0.1, case, "distance")]
     sd = math.sqrt(sum((x - means[(0.1, case, "distance")]) ** 2 for x in d) / len(d))
     assert_printed(sd, "0.67")
+
+
+@pytest.mark.slow
+def test_tuned_edge_on_chip_instances_never_used(tmp_path, restore_library):
+    """The README's tuning figures on 16 fresh chip instances (seeds 100-115): 55 % fewer
+    errors at 10 % mismatch, 50 % at 15 %, 41 % at 20 %."""
+    spec = load_spec(data.path("programs", "sweeps", "tuned-edge-ace16k.yaml"))
+    spec = dataclasses.replace(spec, grid={"analog.weight_mismatch": [0.1, 0.15, 0.2]},
+                               seeds=list(range(100, 116)))
+    rows = run_sweep(spec, tmp_path / "fresh", workers=1, progress=False)
+    rate = collections.defaultdict(list)
+    for r in rows:
+        rate[(r["analog.weight_mismatch"], r["case"])].append(r["error_rate"])
+    for level, printed in ((0.1, "55"), (0.15, "50"), (0.2, "41")):
+        before, after = (sum(rate[(level, c)]) / 16 for c in ("EDGE", "EDGE_ACE16K"))
+        assert f"{100 * (1 - after / before):.0f}" == printed, level

@@ -5,8 +5,10 @@
     .venv/bin/python benchmarks/mutations.py --only ga-parents,sensor-offset
 
 Each mutant is applied to a fresh copy of the working tree (tracked and untracked files
-that git does not ignore), with its own empty numba cache, and the tests named for it
-run there (default suite selection: slow tests stay deselected, as in CI). A mutant the
+that git does not ignore, modification times kept), always at the same path with one
+numba cache shared by all mutants: numba stamps each source by its time and size, so the
+mutated file recompiles and the others load from the cache. The tests named for the
+mutant run there (default suite selection: slow tests stay deselected, as in CI). A mutant the
 tests fail on is killed; one they pass is a hole in the specification. Not run by CI;
 add a mutant whenever a bug is fixed, so the bug cannot come back unnoticed.
 """
@@ -106,16 +108,21 @@ def copy_tree(dst: Path) -> None:
             shutil.copy2(src, dst / rel)
 
 
+WORK = Path(tempfile.gettempdir()) / "cnnum-mutants"
+
+
 def run_mutant(m: Mutant, timeout: float) -> tuple[str, float]:
-    with tempfile.TemporaryDirectory(prefix=f"mutant-{m.name}-") as tmp:
-        tmp = Path(tmp)
+    tmp = WORK / "tree"
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    try:
         copy_tree(tmp)
         path = tmp / m.file
         text = path.read_text()
         if text.count(m.old) != 1:
             return f"not applied ({text.count(m.old)} matches: update the mutant)", 0.0
         path.write_text(text.replace(m.old, m.new))
-        env = {**os.environ, "PYTHONPATH": str(tmp), "NUMBA_CACHE_DIR": str(tmp / ".numba")}
+        env = {**os.environ, "PYTHONPATH": str(tmp), "NUMBA_CACHE_DIR": str(WORK / "numba")}
         t0 = time.perf_counter()
         try:
             r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p",
@@ -129,6 +136,8 @@ def run_mutant(m: Mutant, timeout: float) -> tuple[str, float]:
         if r.returncode == 1:
             return "killed", wall
         return f"killed (pytest exit {r.returncode}: errors, not failures)", wall
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def main(argv=None) -> int:

@@ -14,6 +14,8 @@ import numpy as np
 
 from .. import api, backends, library
 from ..errors import CnnumError, SweepError, did_you_mean
+from .task_metrics import NAMES as TASK_METRICS
+from .task_metrics import task_metrics
 
 WORKLOADS: dict[str, type] = {}
 
@@ -97,12 +99,15 @@ class TemplatesWorkload:
 
     Metrics per template, averaged over the pictures: ``error_rate`` (fraction of cells
     whose black/white decision differs from the ideal model's), ``mean_abs_error``,
-    ``settle_time`` (tau, when every run settled), ``chip_time`` (seconds per picture).
+    ``settle_time`` (tau, when every run settled), ``chip_time`` (seconds per picture),
+    and the task-level metrics of :mod:`cnnum.sweep.task_metrics` (objects, holes,
+    Hausdorff distance, object recall and false objects against the ideal model's result;
+    averaged over the pictures where they are defined).
     """
 
     kind = "templates"
     KEYS = ("kind", "templates", "pictures", "tol", "library")
-    metrics = ("error_rate", "mean_abs_error", "settle_time", "chip_time")
+    metrics = ("error_rate", "mean_abs_error", "settle_time", "chip_time", *TASK_METRICS)
 
     @classmethod
     def check(cls, doc, spec) -> None:
@@ -148,6 +153,7 @@ class TemplatesWorkload:
         for name in self.templates:
             t = library.get(name)
             errors, abs_errors, settle, chip_time = [], [], [], []
+            tasks = {m: [] for m in TASK_METRICS}
             for k, (p, q) in enumerate(self.pictures()):
                 u, x0 = _inputs(t, p, q)
                 ref = self._reference(name, k)
@@ -157,10 +163,13 @@ class TemplatesWorkload:
                 abs_errors.append(np.mean(np.abs(r.output - ref)))
                 settle.append(r.settle_time if r.settled else math.nan)
                 chip_time.append(r.chip_time if r.chip_time is not None else math.nan)
+                for m, v in task_metrics(r.output, ref).items():
+                    tasks[m].append(v)
             rows.append(dict(case=name, error_rate=float(np.mean(errors)),
                              mean_abs_error=float(np.mean(abs_errors)),
                              settle_time=float(np.mean(settle)),
-                             chip_time=float(np.mean(chip_time))))
+                             chip_time=float(np.mean(chip_time)),
+                             **{m: _mean_defined(v) for m, v in tasks.items()}))
         return rows
 
     def _reference(self, name, k):
@@ -172,6 +181,12 @@ class TemplatesWorkload:
             u, x0 = _inputs(t, p, q)
             self._references[key] = api.run(t, u, x0, tol=self.tol).output
         return self._references[key]
+
+
+def _mean_defined(values) -> float:
+    """The mean over the pictures where a metric is defined (NaN where it never is)."""
+    v = [x for x in values if not math.isnan(x)]
+    return float(np.mean(v)) if v else math.nan
 
 
 def _inputs(t, p, q):

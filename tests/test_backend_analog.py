@@ -39,36 +39,44 @@ def _kernel_case(shape, seed=4):
             rng.uniform(-.5, .5, (9, *shape)), rng.uniform(.8, 1.2, shape))
 
 
-def _kernel(x0, g, coef, inv_tau, kind, steps, layout=None, live=tuple(range(9))):
+def _kernel(x0, g, coef, inv_tau, kind, steps, layout=None, live=tuple(range(9)),
+            folded=True):
     x = x0.copy()
     taps = np.array([divmod(t, 3) for t in live], dtype=np.int64)
     analog_run(x, g, coef[list(live)], taps, inv_tau, 0.05,
                0.2 * np.sqrt(0.05) / IRWIN_HALL_SD, 99, 1, cnnum.Boundary(kind).code, 0.3,
-               steps, 0.0, layout)
+               steps, 0.0, layout, folded=folded)
     return x
 
 
 @pytest.mark.parametrize("kind", ["fixed", "zero-flux", "periodic"])
 @pytest.mark.parametrize("live", [tuple(range(9)), (1, 3, 5, 7), (4,)])
-def test_kernel_matches_the_numpy_twin(kind, live):
-    # All nine taps (the unrolled row), a cross without centre, the centre alone.
+@pytest.mark.parametrize("folded", [True, False])
+def test_kernel_matches_the_numpy_twin(kind, live, folded):
+    # All nine taps (the unrolled row), a cross without centre, the centre alone; both
+    # arithmetics (dt/tau folded into the coefficients or not) are the same ODE step.
     x0, g, coef, inv_tau = _kernel_case((9, 11))
     coef[[t for t in range(9) if t not in live]] = 0
-    assert np.allclose(_kernel(x0, g, coef, inv_tau, kind, 13, live=live), analog_run_naive(
+    assert np.allclose(_kernel(x0, g, coef, inv_tau, kind, 13, live=live, folded=folded),
+                       analog_run_naive(
         x0, g, coef, inv_tau, 0.05, 13, cnnum.Boundary(kind).code, 0.3, 0.2, 99),
         rtol=0, atol=1e-12)
     expected = analog_run_naive(x0, g, coef, inv_tau, 0.05, 13, cnnum.Boundary(kind).code,
                                 0.3, 0.2, 99)
-    assert np.allclose(_kernel(x0, g, coef, inv_tau, kind, 13), expected, rtol=0, atol=1e-12)
+    assert np.allclose(_kernel(x0, g, coef, inv_tau, kind, 13, folded=folded), expected,
+                       rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("kind", ["fixed", "zero-flux", "periodic"])
-def test_banding_does_not_change_the_result(kind):
+@pytest.mark.parametrize("folded", [True, False])
+def test_banding_does_not_change_the_result(kind, folded):
     # Bands with halos (several steps per parallel launch) against one whole band.
     x0, g, coef, inv_tau = _kernel_case((61, 37))
-    whole = _kernel(x0, g, coef, inv_tau, kind, 23, (np.array([0, 61]), 23, True))
+    whole = _kernel(x0, g, coef, inv_tau, kind, 23, (np.array([0, 61]), 23, True),
+                    folded=folded)
     bands = np.array([0, 9, 30, 44, 61])
-    assert np.array_equal(_kernel(x0, g, coef, inv_tau, kind, 23, (bands, 4, False)), whole)
+    assert np.array_equal(_kernel(x0, g, coef, inv_tau, kind, 23, (bands, 4, False),
+                                  folded=folded), whole)
     expected = analog_run_naive(x0, g, coef, inv_tau, 0.05, 23, cnnum.Boundary(kind).code,
                                 0.3, 0.2, 99)
     assert np.allclose(whole, expected, rtol=0, atol=1e-12)

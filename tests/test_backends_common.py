@@ -134,7 +134,7 @@ def test_a_bare_model_has_every_declared_feature():
     assert type(b.network_simulator(net, (2, 3), 0.1)).__name__ == "TinySlot"
     assert b.run(cnnum.library.get("LOGNOT"), np.ones((4, 4)), t_end=1).chip_time == 0.0
     assert backends.get("castle12").coefficient_format == ("q32", 9)
-    assert chip("ace16k").profile.label == "ace16k@2"
+    assert chip("ace16k").profile.label == "ace16k@3"
 
 
 # hasattr(backend, ...) / getattr(chip, ...): a probe for a feature the interface lacks.

@@ -124,11 +124,28 @@ def test_a_wave_that_recalls_a_whole_object_shows_as_a_false_object():
     assert m["false_objects"] == 0.5 and m["object_recall"] == 1 and m["components_error"] == 1
 
 
-@pytest.mark.xfail(strict=True, reason="the analog model folds dt/tau into float32 "
-                   "coefficients, so exact cancellations at zero-margin cells are lost: "
-                   "its own rounding, counted as the chip's (open: chip models)")
-def test_the_float32_analog_model_with_every_non_ideality_off_recalls_like_the_ideal():
+def test_with_every_non_ideality_off_the_analog_model_recalls_like_the_ideal():
+    """The model must not count its own rounding as the chip's: ace16k v3 integrates
+    unfolded (an exact zero derivative stays exact in float32) and recalls the one object;
+    v2, which folds dt/tau into float32 coefficients, recalls the second square too."""
     t, u, x0 = figrec_case()
     ref = api.run(t, u, x0).output
-    out = backends.get("ace16k", overrides=OFF).run(t, u, x0).output
-    assert task_metrics(out, ref)["false_objects"] == 0
+    v3 = backends.get("ace16k", overrides=OFF)
+    assert v3.profile.params["precision"] == "float32"
+    assert task_metrics(v3.run(t, u, x0).output, ref)["false_objects"] == 0
+    v2 = backends.get("ace16k@2", overrides=OFF).run(t, u, x0).output
+    assert task_metrics(v2, ref)["false_objects"] == 0.5
+
+
+def test_every_binary_template_is_exact_on_the_ideal_analog_chip():
+    """ace16k v3 and ace4k v3 with mismatch, offsets, tau spread and noise off: every binary
+    library template decides every cell as the ideal model does (no model rounding error)."""
+    from cnnum.sweep.workloads import TemplatesWorkload
+
+    w = TemplatesWorkload({"kind": "templates", "templates": "binary",
+                           "pictures": {"count": 2, "shape": [24, 24], "seed": 5}})
+    for chip in ("ace16k", "ace4k"):
+        rows = w.evaluate(chip, {**OFF, "resources.boundaries": ["fixed", "zero-flux",
+                                                                  "periodic"]}, 0)
+        wrong = {r["case"]: r["error_rate"] for r in rows if r["error_rate"] != 0}
+        assert not wrong, (chip, wrong)

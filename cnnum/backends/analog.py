@@ -163,7 +163,8 @@ class AnalogBackend(ChipMixin, Backend):
         done, rate = analog_run(x, g.astype(ft), coef, taps, eff["inv_tau"].astype(ft), dt,
                                 self.params["noise"] * np.sqrt(dt) / IRWIN_HALL_SD, key, r,
                                 template.boundary.code, template.boundary.value, nsteps,
-                                0.0 if tol is None else float(tol))
+                                0.0 if tol is None else float(tol),
+                                folded=self.params.get("integrator", "folded") == "folded")
         state = x.astype(np.float64)
         output = self.io_out(state) if self.auto_io else state.copy()
         settled = None if tol is None else bool(rate < tol)

@@ -95,6 +95,10 @@ SCHEMA = {
                       "substep whatever dt the program writes (the dt is only a hint)"),
         "precision": Field("choice", "float32", choices=("float32", "float64"),
                            doc="arithmetic of the emulation"),
+        "integrator": Field("choice", "folded", choices=("folded", "unfolded"),
+                            doc="folded (v1-v2): dt/tau folded into the coefficients once "
+                            "per run; unfolded: x + dt/tau*f, so an exact zero derivative "
+                            "stays exact in float32 (the model's rounding is not the chip's)"),
         "coef_bits": _i(0, 0, 16, "bits of the programmable coefficient grid over "
                         "resources.coef_range; 0: continuous"),
         "on_coef_overflow": Field("choice", "error", choices=("error", "clamp"),

@@ -3,9 +3,13 @@
 Each sub-step, for every cell (i, j) (rows stepped by :mod:`cnnum.kernels.banding`):
     f = -x + sum_t A_t[i, j] * x[i + di_t, j + dj_t] + g[i, j]       (per-cell mismatched A)
     x <- clip(x + dt * inv_tau[i, j] * f + noise_amp * n(key, step, i, j), -1, 1)
-computed as clip(sum_t C_t x_t + G + noise) with dt/tau and the leak folded into C and G
-once per run. A dense 3x3 template takes one fused pass per row (products in registers,
-noise, clip); other templates one pass per live tap.
+computed either folded, as clip(sum_t C_t x_t + G + noise) with dt/tau and the leak folded
+into C and G once per run (profile versions 1-2), or unfolded, as written above
+(``folded=False``): in float32 the folded products round, so a cell whose derivative is
+exactly 0 (a zero-margin cell) drifts and can start a wave, an error of the model's own
+arithmetic, not the chip's; unfolded, an exact 0 stays exact. A dense 3x3 template takes
+one fused pass per row (products in registers, noise, clip); other templates one pass per
+live tap.
 ``g`` holds the per-cell B (*) u + z + offset, computed once per run. Only the taps whose
 nominal coefficient is non-zero are listed (``taps``), so sparse templates stay cheap.
 
@@ -63,7 +67,7 @@ def _analog_rows(L, Ln, p0, p1, shift, h, own0, own1, step, params, acc):
 @jit()
 def _analog_row3(L, Ln, p, gi, step, params, acc):
     """r = 1 with all nine taps in row-major order: the products in registers."""
-    g, coef, taps, amp, key, r, dense = params
+    g, coef, taps, amp, key, r, dense, folded, rate = params
     w = acc.shape[0]
     # Indexed, not sliced: nine coefficient views per 128-cell row cost more than the row.
     # One fused pass: products, noise, clip.
@@ -76,6 +80,8 @@ def _analog_row3(L, Ln, p, gi, step, params, acc):
              + coef[4, gi, j] * L[p, j + 1] + coef[5, gi, j] * L[p, j + 2]
              + coef[6, gi, j] * L[p + 1, j] + coef[7, gi, j] * L[p + 1, j + 1]
              + coef[8, gi, j] * L[p + 1, j + 2])
+        if not folded:
+            v = L[p, j + 1] + rate[gi, j] * (v - L[p, j + 1])
         if noisy:
             z = base + np.uint64(j)
             z = (z ^ (z >> _S30)) * _M1
@@ -93,7 +99,7 @@ def _analog_row(L, Ln, p, gi, step, params, acc):
     """One sub-step of local padded row p (array row gi); see :mod:`cnnum.kernels.banding`.
     ``coef`` and ``g`` come folded (see :func:`analog_run`); ``amp`` is
     noise * sqrt(dt) / IRWIN_HALL_SD."""
-    g, coef, taps, amp, key, r, dense = params
+    g, coef, taps, amp, key, r, dense, folded, rate = params
     w = acc.shape[0]
     grow = g[gi]
     for j in range(w):
@@ -103,6 +109,11 @@ def _analog_row(L, Ln, p, gi, step, params, acc):
         c = coef[t, gi]
         for j in range(w):
             acc[j] += c[j] * src[j]
+    if not folded:
+        own = L[p, r:r + w]
+        rrow = rate[gi]
+        for j in range(w):
+            acc[j] = own[j] + rrow[j] * (acc[j] - own[j])
     _noise_and_clip(Ln, p, gi, step, amp, key, acc)
 
 
@@ -135,33 +146,40 @@ register_row(types.uint8, _analog_rows)
 
 
 def analog_run(x, g, coef, taps, inv_tau, dt, noise_amp, key, r, kind, value, nsteps, tol,
-               layout=None):
+               layout=None, folded=True):
     """Run up to ``nsteps`` sub-steps in place on the state ``x`` (H, W; float32 or
     float64, every other array in the same dtype). ``coef``: (taps, H, W) per-cell A of
     the listed ``taps`` ((di, dj) rows); ``noise_amp``: noise * sqrt(dt) / IRWIN_HALL_SD.
     Stops after the first step whose max |dx/dt| is below ``tol`` (0: never, not
     tracked). ``layout``: (bands, kmax, whole) instead of the automatic plan (tests).
-    Returns (steps done, max |dx/dt| of the last step or NaN)."""
+    ``folded``: the arithmetic of the module doc. Returns (steps done, max |dx/dt| of the
+    last step or NaN)."""
     h, w = x.shape
     ft = x.dtype.type
-    # Fold dt/tau in once per run: x + dt/tau (-x + sum c x' + g) = sum C x' + G, with
-    # the leak (1 - dt/tau) joining the centre tap.
     rate = dt * inv_tau.astype(np.float64)
-    centre = [t for t in range(len(taps)) if taps[t, 0] == r and taps[t, 1] == r]
-    if not centre:
-        taps = np.vstack([taps, [[r, r]]]).astype(np.int64)
-        coef = np.concatenate([coef, np.zeros((1, h, w), dtype=coef.dtype)])
-        centre = [len(taps) - 1]
-    C = coef.astype(np.float64) * rate
-    C[centre[0]] += 1.0 - rate
-    C = np.ascontiguousarray(C, dtype=ft)
-    G = np.ascontiguousarray(rate * g, dtype=ft)
+    if folded:
+        # Fold dt/tau in once per run: x + dt/tau (-x + sum c x' + g) = sum C x' + G, with
+        # the leak (1 - dt/tau) joining the centre tap.
+        centre = [t for t in range(len(taps)) if taps[t, 0] == r and taps[t, 1] == r]
+        if not centre:
+            taps = np.vstack([taps, [[r, r]]]).astype(np.int64)
+            coef = np.concatenate([coef, np.zeros((1, h, w), dtype=coef.dtype)])
+            centre = [len(taps) - 1]
+        C = coef.astype(np.float64) * rate
+        C[centre[0]] += 1.0 - rate
+        C = np.ascontiguousarray(C, dtype=ft)
+        G = np.ascontiguousarray(rate * g, dtype=ft)
+        R = np.zeros((1, 1), dtype=ft)
+    else:
+        C = np.ascontiguousarray(coef, dtype=ft)
+        G = np.ascontiguousarray(g, dtype=ft)
+        R = np.ascontiguousarray(rate, dtype=ft)
     bands, kmax, whole = layout or plan(h, w, r, nsteps, tol > 0)
     L0, L1, acc, mx, counts = buffers(bands, kmax, whole, r, w, x.dtype)
     taps = np.ascontiguousarray(taps, dtype=np.int64)
     dense = r == 1 and taps.shape == (9, 2) and bool(np.all(taps == np.array(
         [divmod(t, 3) for t in range(9)])))
-    params = (G, C, taps, ft(noise_amp), np.uint64(key), r, dense)
+    params = (G, C, taps, ft(noise_amp), np.uint64(key), r, dense, bool(folded), R)
     done, _, last = banded_run(ANALOG_ROW, x, params, r, kind, ft(value), bands, kmax, whole,
                                nsteps, float(tol) * float(dt), L0, L1, acc, mx, counts)
     return int(done), float(last) / float(dt)

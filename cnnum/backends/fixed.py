@@ -13,11 +13,21 @@ import numpy as np
 from .. import fixedpoint as fx
 from ..chips import Profile
 from ..errors import StabilityError, TemplateError
-from ..kernels.fixed import exact_dtype, fixed_run
+from ..kernels.fixed import fixed_run
 from ..result import RunResult
 from ..template import Template
 from .base import Backend
 from .chip import ChipMixin, padded, require_euler
+
+
+def exact_dtype(bound: float):
+    """The cheapest dtype that carries integers up to ``bound`` exactly, or None (int64):
+    the fixed-point kernel's 'float' arithmetic is exact below 2^24 (float32) or 2^53."""
+    if bound < 2.0 ** 24:
+        return np.float32
+    if bound < 2.0 ** 53:
+        return np.float64
+    return None
 
 
 class FixedBackend(ChipMixin, Backend):

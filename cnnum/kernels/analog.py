@@ -13,7 +13,7 @@ The noise ``n`` is counter-based: a splitmix64 hash of (run key, step, cell) giv
 random bits, read as four 16-bit uniforms whose centred sum (Irwin-Hall, n = 4) has unit
 variance and near-Gaussian shape (kurtosis 2.7, tails cut at 3.5 sigma). Counter-based
 noise is deterministic for a key whatever the thread schedule, and vectorises. The
-slow twin is ``tests/naive.py::analog_run_naive``.
+slow twin is ``tests/naive.py::analog_run``.
 """
 
 from __future__ import annotations
@@ -23,6 +23,8 @@ from numba.core import types
 
 from .banding import banded_run, buffers, plan, register_row, wrap
 from .config import jit
+
+__all__ = ["analog_run"]
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)

@@ -33,6 +33,8 @@ from numba.extending import overload
 from .config import PARALLEL, PERIODIC, free_threads, jit, pjit
 from .padding import fill_bottom, fill_row_ends, fill_top
 
+__all__: list[str] = []  # the chip kernels' machinery: nothing public
+
 # Most steps per parallel launch. A launch costs microseconds on an idle machine but
 # milliseconds when the cores are shared (a thread must be rescheduled to reach the
 # barrier), so launches are made rare at the price of halos of up to a quarter band.

@@ -13,7 +13,7 @@ Two exact implementations of the same integer arithmetic:
   vectorises far better (AVX has no fast int64 multiply).
 Rows are stepped by :mod:`cnnum.kernels.banding` (k steps per parallel launch); in a row,
 one coefficient at a time over contiguous columns, zero coefficients skipped, selects
-instead of branches. The slow integer twin is ``tests/naive.py::fixed_run_naive``.
+instead of branches. The slow integer twin is ``tests/naive.py::fixed_run``.
 """
 
 from __future__ import annotations
@@ -23,6 +23,8 @@ from numba.core import types
 
 from .banding import banded_run, buffers, plan, register_row, wrap
 from .config import jit
+
+__all__ = ["fixed_run"]
 
 # The two row kernels are the same source but for the line that scales the accumulator
 # back (kept as two plain functions: sharing a helper defeated vectorisation).
@@ -176,12 +178,3 @@ def fixed_run(x, g, Aq, r, Ft, half, one, acc_lo, acc_hi, kind, bvalue, nsteps, 
     done, saturations, last = banded_run(tag, x, params, r, kind, value, bands, kmax, whole, nsteps,
                                   float(stop_below), L0, L1, acc, mx, counts)
     return int(done), int(saturations), float(last)
-
-
-def exact_dtype(bound: float):
-    """The cheapest dtype that carries integers up to ``bound`` exactly, or None (int64)."""
-    if bound < 2.0 ** 24:
-        return np.float32
-    if bound < 2.0 ** 53:
-        return np.float64
-    return None

@@ -24,6 +24,8 @@ from numba import prange
 from .config import jit, pjit, twin
 from .padding import fill_frame
 
+__all__ = ["refresh_outputs", "run"]
+
 EULER = 0
 RK4 = 1
 

@@ -16,6 +16,8 @@ import numpy as np
 
 from .config import FIXED, PERIODIC, ZERO_FLUX, jit
 
+__all__ = ["fill_frame", "neighbour_table", "set_interior"]
+
 
 @jit()
 def fill_row_ends(row, r, w, kind, value):
@@ -87,10 +89,6 @@ def set_interior(p, values, r, saturate):
             if saturate:
                 v = min(max(v, -1.0), 1.0)
             dst[j] = v
-
-
-__all__ = ["FIXED", "PERIODIC", "ZERO_FLUX", "fill_bottom", "fill_frame", "fill_row_ends",
-           "fill_top", "set_interior"]
 
 
 def neighbour_table(shape, radius: int, kind: int) -> np.ndarray:

@@ -47,7 +47,11 @@ from numba.core import types
 from numba.extending import intrinsic
 
 from .config import PARALLEL, PERIODIC, free_threads, jit, pjit, twin
-from .padding import fill_bottom, fill_frame, fill_row_ends, fill_top, set_interior  # noqa: F401
+from .padding import fill_bottom, fill_frame, fill_row_ends, fill_top, set_interior
+
+# fill_frame and set_interior are padding's, offered here too (the ideal backend's callers
+# pad and run through this module).
+__all__ = ["correlate_into", "correlate_into_serial", "euler_run", "fill_frame", "set_interior"]
 
 # Tiling plan (see _plan): at most KMAX steps per parallel launch; a band with its halo
 # should fit in CACHE_BYTES (three quarters of a core's L2 here); arrays with fewer than
@@ -532,7 +536,7 @@ def _padded_g(g, r, hh, kind, c0, wp):
     return Gp
 
 
-def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0):
+def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0, plan=None):
     """Run up to ``nsteps`` forward-Euler steps in place on the state ``x`` (H, W).
 
     ``g`` = B (*) u + z (constant during the run), ``A`` the (2r+1)^2 feedback template,
@@ -540,6 +544,11 @@ def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0):
     the state after every step. When ``tol > 0`` the run stops after the first step whose
     max |dx/dt| (measured as |x_new - x| / dt, so cells pinned by the FSR clip count as
     settled) falls below ``tol``. Returns (steps done, max |dx/dt| of the last step).
+
+    ``plan``: (bands, steps per launch, whole, workers) instead of the automatic tiling
+    plan (see :func:`_plan`; tests use it to reach every tiling). ``bands`` are row
+    boundaries from 0 to H; ``whole`` (one band covering the array, no halo) needs
+    ``bands == [0, H]``. The result does not depend on the plan.
     """
     if x.ndim != 2 or not x.flags.c_contiguous or x.dtype not in (np.float32, np.float64):
         raise ValueError("euler_run: x must be a C-contiguous 2-D float32 or float64 array")
@@ -549,7 +558,11 @@ def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0):
     if nsteps <= 0:
         return 0, np.inf
     r, Ad = _effective(np.asarray(A, dtype=ft))
-    bands, kmax, whole, nw = _plan(h, w, r, x.itemsize, nsteps, float(tol), _threads())
+    if plan is None:
+        bands, kmax, whole, nw = _plan(h, w, r, x.itemsize, nsteps, float(tol), _threads())
+    else:
+        bands, kmax, whole, nw = plan
+        bands, kmax, whole, nw = np.asarray(bands, np.int64), int(kmax), bool(whole), int(nw)
     hh = 0 if whole else kmax * r
     c0, wp = _layout(w, r, x.itemsize)
     Gp = _padded_g(np.asarray(g, dtype=ft), r, hh, kind, c0, wp)

@@ -36,6 +36,9 @@ import numpy as np
 from .analog import IRWIN_HALL_MEAN, IRWIN_HALL_SD, splitmix64
 from .config import jit
 
+__all__ = ["euler_advance", "fixed_advance", "fixed_input_term", "fold_input", "gather",
+           "rk4_advance", "small_fsr_run", "tick"]
+
 
 @jit()
 def unit_noise(key, step, cell):

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import warnings
 
+import naive
 import numpy as np
 import pytest
-from naive import analog_run_naive
 from pictures import blobs, noise, values
 from scipy import ndimage
 
@@ -39,13 +39,21 @@ def _kernel_case(shape, seed=4):
             rng.uniform(-.5, .5, (9, *shape)), rng.uniform(.8, 1.2, shape))
 
 
-def _kernel(x0, g, coef, inv_tau, kind, steps, layout=None, live=tuple(range(9))):
+AMP = 0.2 * np.sqrt(0.05) / IRWIN_HALL_SD     # noise 0.2 at dt 0.05
+
+
+def _kernel(x0, g, coef, inv_tau, kind, steps, layout=None, live=tuple(range(9)), tol=0.0):
     x = x0.copy()
     taps = np.array([divmod(t, 3) for t in live], dtype=np.int64)
-    analog_run(x, g, coef[list(live)], taps, inv_tau, 0.05,
-               0.2 * np.sqrt(0.05) / IRWIN_HALL_SD, 99, 1, cnnum.Boundary(kind).code, 0.3,
-               steps, 0.0, layout)
-    return x
+    done, last = analog_run(x, g, coef[list(live)], taps, inv_tau, 0.05, AMP, 99, 1,
+                            cnnum.Boundary(kind).code, 0.3, steps, tol, layout)
+    return x, done, last
+
+
+def _twin(x0, g, coef, inv_tau, kind, steps, live=tuple(range(9)), tol=0.0):
+    taps = np.array([divmod(t, 3) for t in live], dtype=np.int64)
+    return naive.analog_run(x0, g, coef[list(live)], taps, inv_tau, 0.05, AMP, 99, 1,
+                            cnnum.Boundary(kind).code, 0.3, steps, tol)
 
 
 @pytest.mark.parametrize("kind", ["fixed", "zero-flux", "periodic"])
@@ -54,23 +62,21 @@ def test_kernel_matches_the_numpy_twin(kind, live):
     # All nine taps (the unrolled row), a cross without centre, the centre alone.
     x0, g, coef, inv_tau = _kernel_case((9, 11))
     coef[[t for t in range(9) if t not in live]] = 0
-    assert np.allclose(_kernel(x0, g, coef, inv_tau, kind, 13, live=live), analog_run_naive(
-        x0, g, coef, inv_tau, 0.05, 13, cnnum.Boundary(kind).code, 0.3, 0.2, 99),
-        rtol=0, atol=1e-12)
-    expected = analog_run_naive(x0, g, coef, inv_tau, 0.05, 13, cnnum.Boundary(kind).code,
-                                0.3, 0.2, 99)
-    assert np.allclose(_kernel(x0, g, coef, inv_tau, kind, 13), expected, rtol=0, atol=1e-12)
+    x, done, last = _kernel(x0, g, coef, inv_tau, kind, 13, live=live)
+    want, _, _ = _twin(x0, g, coef, inv_tau, kind, 13, live=live)
+    assert done == 13 and np.isnan(last) and np.allclose(x, want, rtol=0, atol=1e-12)
+    expected, _, _ = _twin(x0, g, coef, inv_tau, kind, 13)
+    assert np.allclose(_kernel(x0, g, coef, inv_tau, kind, 13)[0], expected, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("kind", ["fixed", "zero-flux", "periodic"])
 def test_banding_does_not_change_the_result(kind):
     # Bands with halos (several steps per parallel launch) against one whole band.
     x0, g, coef, inv_tau = _kernel_case((61, 37))
-    whole = _kernel(x0, g, coef, inv_tau, kind, 23, (np.array([0, 61]), 23, True))
+    whole = _kernel(x0, g, coef, inv_tau, kind, 23, (np.array([0, 61]), 23, True))[0]
     bands = np.array([0, 9, 30, 44, 61])
-    assert np.array_equal(_kernel(x0, g, coef, inv_tau, kind, 23, (bands, 4, False)), whole)
-    expected = analog_run_naive(x0, g, coef, inv_tau, 0.05, 23, cnnum.Boundary(kind).code,
-                                0.3, 0.2, 99)
+    assert np.array_equal(_kernel(x0, g, coef, inv_tau, kind, 23, (bands, 4, False))[0], whole)
+    expected, _, _ = _twin(x0, g, coef, inv_tau, kind, 23)
     assert np.allclose(whole, expected, rtol=0, atol=1e-12)
 
 

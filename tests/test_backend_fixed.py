@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import warnings
 
+import naive
 import numpy as np
 import pytest
-from naive import fixed_run_naive
 from pictures import binary_pictures, values
 from test_library_templates import CASES
 
@@ -57,7 +57,7 @@ def test_exactly_equal_to_the_integer_twin(case):
         chip.arithmetic = "int"  # the int64 kernel must agree with the float-register one
         result_int = chip.run(t, u, x0, t_end=steps * params["h"], dt=params["h"])
     assert np.array_equal(result.output, result_int.output)
-    expected, acc_sat, coef_sat = fixed_run_naive(
+    expected, acc_sat, coef_sat = naive.fixed_contract(
         A, B, z, u, x0, steps=steps, boundary=kind, boundary_value=value,
         **{k: v for k, v in params.items() if k != "on_coef_overflow"})
     Fs = params["state_bits"] - 2
@@ -98,7 +98,7 @@ def test_huge_bias_takes_the_int64_kernel_and_stays_exact():
     chip = castle(strict=False, acc_bits=62)
     result = chip.run(cnnum.Template(A=A, B=B, z=z, model="fsr"), u, x0, t_end=1.0)
     assert chip.last_arithmetic == "int"
-    expected, acc_sat, _ = fixed_run_naive(A, B, z, u, x0, steps=8, acc_bits=62)
+    expected, acc_sat, _ = naive.fixed_contract(A, B, z, u, x0, steps=8, acc_bits=62)
     assert np.array_equal(result.output * 2**10, np.array(expected, float))
     assert result.counters["accumulator_saturations"] == acc_sat
 
@@ -202,3 +202,25 @@ def test_mean_error_against_ideal_fsr_shrinks_with_state_bits():
               for b in range(6, 17, 2)]
     assert all(a > b for a, b in zip(errors, errors[1:], strict=False)), errors
     assert errors[-1] < 1e-4 < errors[0]
+
+
+@pytest.mark.parametrize("kind", ["fixed", "zero-flux", "periodic"])
+@pytest.mark.parametrize("arithmetic, r, dtype", [("int", 1, np.int64), ("float", 1, np.float32),
+                                                  ("float", 2, np.float64)])
+def test_kernel_matches_its_integer_twin(kind, arithmetic, r, dtype):
+    """The kernel's integer step itself (already folded and quantised), saturations and
+    the stop rule included, in both arithmetics."""
+    rng = np.random.default_rng([len(kind), r, len(arithmetic)])
+    x0 = rng.integers(-1024, 1025, (7, 9))
+    g = rng.integers(-2**18, 2**18, (7, 9))
+    Aq = rng.integers(-600, 600, (2 * r + 1, 2 * r + 1)) // r**2
+    code = cnnum.Boundary(kind).code
+    for half, stop_below in [(256, 0.0), (0, 40.0), (256, 2.0**30)]:
+        x = x0.astype(dtype)
+        got = fixed_run(x, g, Aq, r, 9, half, 1024, -2**20, 2**20 - 1, code, -512, 6, stop_below,
+                        arithmetic)
+        want, done, sat, last = naive.fixed_run(x0, g, Aq, r, 9, half, 1024, -2**20,
+                                                2**20 - 1, code, -512, 6, stop_below, arithmetic)
+        assert np.array_equal(x, want)
+        assert got[:2] == (done, sat) and (got[2] == last or np.isnan(got[2]) and np.isnan(last))
+        assert done == {0.0: 6, 2.0**30: 1}.get(stop_below, done)

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+import naive
 import numpy as np
 import pytest
-from naive_layers import correlate, network_derivative
 from scipy.integrate import solve_ivp
 
 import cnnum
@@ -20,8 +20,8 @@ def random_template(rng, boundary="fixed 0", scale=0.6):
 def reference(t, u, x0, t_end):
     def f(_, x):
         x = x.reshape(x0.shape)
-        return (-x + correlate(np.clip(x, -1, 1), t.A, t.boundary)
-                + correlate(u, t.B, t.boundary) + t.z).ravel()
+        return (-x + naive.correlate_boundary(np.clip(x, -1, 1), t.A, t.boundary)
+                + naive.correlate_boundary(u, t.B, t.boundary) + t.z).ravel()
     sol = solve_ivp(f, (0, t_end), x0.ravel(), method="DOP853", rtol=1e-11, atol=1e-12)
     return sol.y[:, -1].reshape(x0.shape)
 
@@ -96,7 +96,7 @@ def test_two_layer_network_against_solve_ivp(method, dt, tol):
 
     def f(_, flat):
         x = [flat[:6].reshape(2, 3), flat[6:].reshape(2, 3)]
-        return np.concatenate([d.ravel() for d in network_derivative(layers, x, [u, None])])
+        return np.concatenate([d.ravel() for d in naive.network_derivative(layers, x, [u, None])])
 
     exact = solve_ivp(f, (0, 3.0), np.concatenate([a.ravel() for a in x0]), method="DOP853",
                       rtol=1e-11, atol=1e-12).y[:, -1]

@@ -2,19 +2,21 @@
 
 from __future__ import annotations
 
+import naive
 import numpy as np
 import pytest
-from naive_layers import correlate, network_derivative
 
 import cnnum
+from cnnum.kernels import layered
+from cnnum.kernels.config import FIXED, PERIODIC, ZERO_FLUX
 from cnnum.network import Coupling, Layer, Network
 
 
 def twin_derivative(layers, couplings, x, u):
-    d = network_derivative(layers, x, u)
+    d = naive.network_derivative(layers, x, u)
     for dst, src, K, signal in couplings:
         s = np.clip(x[src], -1, 1) if signal == "output" else u[src]
-        d[dst] = d[dst] + correlate(s, K, layers[dst][0].boundary)
+        d[dst] = d[dst] + naive.correlate_boundary(s, K, layers[dst][0].boundary)
     return d
 
 
@@ -121,3 +123,54 @@ def test_parallel_and_serial_variants_agree():
         sim.advance(steps=5, dt=0.1, method="rk4")
         runs.append(sim.state("b"))
     assert np.array_equal(runs[0], runs[1])
+
+
+# The kernel itself on planes framed by different boundaries: three layers (periodic,
+# zero-flux, fixed -0.4), each reading its own plane and a reframed copy of another
+# layer's outputs framed by the reader's boundary (planes 3-5), as cnnum.network lays
+# them out.
+KINDS = np.array([PERIODIC, ZERO_FLUX, FIXED, ZERO_FLUX, PERIODIC, FIXED], np.int64)
+VALUES = np.array([0.0, 0.0, -0.4, 0.0, 0.0, -0.4])
+COPY_OF = np.array([0, 2, 0], np.int64)          # planes 3, 4, 5
+DST = np.array([0, 1, 2, 1, 0, 2], np.int64)
+SRC = np.array([0, 1, 2, 3, 4, 5], np.int64)     # planes: 0 -> 1, 2 -> 0, 0 -> 2 reframed
+FSR = np.array([True, False, True])
+
+
+def _layered_case(rng, shape, r):
+    k = 2 * r + 1
+    x = rng.uniform(-1.5, 1.5, (3, *shape))
+    ypad = np.zeros((6, shape[0] + 2 * r, shape[1] + 2 * r))
+    K = rng.uniform(-0.3, 0.3, (6, k, k))
+    K[rng.random(K.shape) < 0.3] = 0.0
+    return x, ypad, rng.uniform(-0.5, 0.5, (3, *shape)), K
+
+
+@pytest.mark.parametrize("r", [1, 2])
+def test_refresh_outputs_matches_twin(r):
+    rng = np.random.default_rng(r)
+    for shape in [(1, 1), (3, 4), (2, 7)]:
+        x0, ypad, _, _ = _layered_case(rng, shape, r)
+        want_x, want_y = naive.refresh_outputs(x0, ypad, r, FSR, KINDS, VALUES, COPY_OF)
+        x = x0.copy()
+        layered.refresh_outputs(x, ypad, r, FSR, KINDS, VALUES, COPY_OF)
+        assert np.array_equal(x, want_x) and np.array_equal(ypad, want_y)
+
+
+@pytest.mark.parametrize("method", [layered.EULER, layered.RK4], ids=["euler", "rk4"])
+@pytest.mark.parametrize("parallel", [False, True], ids=["serial", "parallel"])
+def test_layered_run_matches_twin(method, parallel):
+    rng = np.random.default_rng([method, parallel])
+    for shape, r in [((3, 4), 1), ((5, 3), 2)]:
+        x0, ypad, g, K = _layered_case(rng, shape, r)
+        args = (g, K, DST, SRC, r, FSR, KINDS, VALUES, COPY_OF, 0.05)
+        for nsteps, tol in [(6, 0.0), (0, 0.0), (40, 1.2)]:
+            x, y = x0.copy(), ypad.copy()
+            layered.refresh_outputs(x, y, r, FSR, KINDS, VALUES, COPY_OF)   # its precondition
+            done, last = layered.run(x, y, *args, nsteps, method, tol, parallel)
+            want_x, want_y, want_done, want_last = naive.run(x0, ypad, *args, nsteps, method,
+                                                             tol, parallel)
+            assert done == want_done and last == pytest.approx(want_last, rel=1e-9)
+            np.testing.assert_allclose(x, want_x, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(y, want_y, rtol=0, atol=1e-12)
+        assert 1 < want_done < 40             # the stop rule stopped the last run early

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import itertools
 
+import naive
 import numpy as np
 import pytest
-from naive import euler_naive
 
 from cnnum.kernels import planar
 from cnnum.kernels.config import FIXED, PERIODIC, ZERO_FLUX
@@ -21,12 +21,12 @@ TOL = {np.float64: dict(rtol=1e-12, atol=1e-12), np.float32: dict(rtol=1e-4, ato
 
 
 def _forced(nbands, kmax):
-    """A _plan replacement: ``nbands`` equal bands shared by two workers (0: the whole
-    array), ``kmax`` steps a launch."""
-    def plan(h, w, r, itemsize, nsteps, tol, threads):
-        if nbands == 0 or r == 0 and nbands > h:
-            whole = nbands == 0 and r > 0
-            return np.array([0, h], dtype=np.int64), min(kmax, nsteps), whole, 1
+    """A tiling plan for ``euler_run(plan=...)`` as a function of (rows, steps):
+    ``nbands`` equal bands shared by two workers (0: one band, the whole array), ``kmax``
+    steps a launch."""
+    def plan(h, nsteps):
+        if nbands == 0:
+            return np.array([0, h], dtype=np.int64), min(kmax, nsteps), True, 1
         nb = min(nbands, h)
         return np.linspace(0, h, nb + 1).astype(np.int64), min(kmax, nsteps), False, 2
     return plan
@@ -36,13 +36,14 @@ VARIANTS = [_forced(2, 8), _forced(5, 3), _forced(3, 1), _forced(4, 1024)]
 
 
 @pytest.fixture(params=["default", "bands"])
-def plan(request, monkeypatch):
-    """'default': the kernel's own plan (one whole-array band for these small arrays);
-    'bands': each run cycles through forced plans with 2-5 bands, 1-8 steps a launch."""
-    if request.param == "bands":
-        variants = itertools.cycle(VARIANTS)
-        monkeypatch.setattr(planar, "_plan", lambda *args: next(variants)(*args))
-    return request.param
+def plan(request):
+    """A plan chooser for :func:`_run`: 'default' gives None, the kernel's own plan (one
+    whole-array band for these small arrays); 'bands' cycles through forced plans with
+    2-5 bands, 1-8 steps a launch, one per run."""
+    if request.param == "default":
+        return lambda h, nsteps: None
+    variants = itertools.cycle(VARIANTS)
+    return lambda h, nsteps: next(variants)(h, nsteps)
 
 
 def _case(rng, shape, r, dtype, kind, centre_only=False):
@@ -57,9 +58,11 @@ def _case(rng, shape, r, dtype, kind, centre_only=False):
     return A.astype(dtype), x0, g, value
 
 
-def _run(x0, g, A, dt, n, kind, value, fsr, tol=0.0):
+def _run(x0, g, A, dt, n, kind, value, fsr, tol=0.0, plan=None):
+    """The kernel on a copy of x0; ``plan``: a plan chooser (the fixture) or None."""
     x = x0.copy()
-    done, last = planar.euler_run(x, g, A, dt, n, fsr, KINDS[kind], value, tol)
+    chosen = None if plan is None else plan(x0.shape[0], n)
+    done, last = planar.euler_run(x, g, A, dt, n, fsr, KINDS[kind], value, tol, plan=chosen)
     return x, done, last
 
 
@@ -74,8 +77,8 @@ def test_euler_matches_twin(dtype, r, kind, fsr, plan):
     rng = np.random.default_rng([r, len(kind), fsr, dtype().itemsize])
     for shape, n in zip(SHAPES, [7, 1, 13, 5, 11, 25], strict=True):
         A, x0, g, value = _case(rng, shape, r, dtype, kind)
-        want, rates = euler_naive(x0, g, A, 0.1, n, KINDS[kind], value, fsr)
-        x, done, last = _run(x0, g, A, 0.1, n, kind, value, fsr)
+        want, rates = naive.euler_run(x0, g, A, 0.1, n, fsr, KINDS[kind], value)
+        x, done, last = _run(x0, g, A, 0.1, n, kind, value, fsr, plan=plan)
         assert x.dtype == dtype and done == n, (shape, n)
         np.testing.assert_allclose(x, want, **TOL[dtype], err_msg=f"{shape} {n} steps")
         assert last == pytest.approx(rates[-1], rel=1e-3, abs=1e-4)
@@ -88,8 +91,8 @@ def test_centre_only_template_matches_twin(dtype, kind, fsr, plan):
     rng = np.random.default_rng([len(kind), fsr, dtype().itemsize])
     for shape, n in [((3, 5), 9), ((33, 8), 17)]:
         A, x0, g, value = _case(rng, shape, 1, dtype, kind, centre_only=True)
-        want, rates = euler_naive(x0, g, A, 0.05, n, KINDS[kind], value, fsr)
-        x, done, last = _run(x0, g, A, 0.05, n, kind, value, fsr)
+        want, rates = naive.euler_run(x0, g, A, 0.05, n, fsr, KINDS[kind], value)
+        x, done, last = _run(x0, g, A, 0.05, n, kind, value, fsr, plan=plan)
         np.testing.assert_allclose(x, want, **TOL[dtype])
         assert done == n and last == pytest.approx(rates[-1], rel=1e-3, abs=1e-4)
 
@@ -101,7 +104,7 @@ def test_zero_outer_ring_is_a_3x3_template():
     A5[1:4, 1:4] = A3
     a, _, _ = _run(x0, g, A3, 0.1, 9, "periodic", 0.0, False)
     b, _, _ = _run(x0, g, A5, 0.1, 9, "periodic", 0.0, False)
-    want, _ = euler_naive(x0, g, A5, 0.1, 9, PERIODIC, 0.0, False)
+    want, _ = naive.euler_run(x0, g, A5, 0.1, 9, False, PERIODIC, 0.0)
     assert np.array_equal(a, b)
     np.testing.assert_allclose(b, want, rtol=1e-12, atol=1e-12)
 
@@ -128,17 +131,17 @@ def test_stop_rule(dtype, kind, fsr, centre_only, plan):
     A, x0, g, value = _case(rng, (21, 14), 1, dtype, kind, centre_only)
     A = A * 0.5      # a contracting network: max |dx/dt| decays step by step
     n = 40
-    _, rates = euler_naive(x0, g, A, 0.1, n, KINDS[kind], value, fsr)
+    _, rates = naive.euler_run(x0, g, A, 0.1, n, fsr, KINDS[kind], value)
     points = _stop_points(rates, (0, 4, 11, 22))
     assert len(points) >= 2
     for s, tol in points:
-        want, _ = euler_naive(x0, g, A, 0.1, s + 1, KINDS[kind], value, fsr)
-        x, done, last = _run(x0, g, A, 0.1, n, kind, value, fsr, tol)
+        want, _ = naive.euler_run(x0, g, A, 0.1, s + 1, fsr, KINDS[kind], value)
+        x, done, last = _run(x0, g, A, 0.1, n, kind, value, fsr, tol, plan=plan)
         assert done == s + 1
         assert last < tol and last == pytest.approx(rates[s], rel=1e-3)
         np.testing.assert_allclose(x, want, **TOL[dtype])
     # A tolerance never reached: the run goes to the end.
-    x, done, last = _run(x0, g, A, 0.1, n, kind, value, fsr, min(rates) / 2)
+    x, done, last = _run(x0, g, A, 0.1, n, kind, value, fsr, min(rates) / 2, plan=plan)
     assert done == n and last == pytest.approx(rates[-1], rel=1e-3)
 
 
@@ -155,8 +158,8 @@ def test_float32_arithmetic_stays_float32():
     a, _, _ = _run(x0, g, A, 0.1, 20, "zero-flux", 0.0, False)
     b, _, _ = _run(x0.astype(np.float32), g.astype(np.float32), A.astype(np.float32), 0.1, 20,
                    "zero-flux", 0.0, False)
-    twin32, _ = euler_naive(x0.astype(np.float32), g.astype(np.float32),
-                            A.astype(np.float32), 0.1, 20, ZERO_FLUX, 0.0, False)
+    twin32, _ = naive.euler_run(x0.astype(np.float32), g.astype(np.float32),
+                                A.astype(np.float32), 0.1, 20, False, ZERO_FLUX, 0.0)
     assert b.dtype == np.float32
     assert np.abs(b - a).max() > 1e-9
     np.testing.assert_allclose(b, twin32, rtol=1e-5, atol=1e-5)
@@ -170,20 +173,38 @@ def test_large_arrays_match_twin(dtype, kind):
     rng = np.random.default_rng(len(kind))
     for shape in [(256, 256), (300, 1030)]:
         A, x0, g, value = _case(rng, shape, 1, dtype, kind)
-        want, rates = euler_naive(x0, g, A, 0.1, 19, KINDS[kind], value, False)
+        want, rates = naive.euler_run(x0, g, A, 0.1, 19, False, KINDS[kind], value)
         x, done, last = _run(x0, g, A, 0.1, 19, kind, value, False)
         np.testing.assert_allclose(x, want, **TOL[dtype])
 
 
 @pytest.mark.parametrize("kind", sorted(KINDS))
-def test_results_do_not_depend_on_the_plan(kind, monkeypatch):
+def test_results_do_not_depend_on_the_plan(kind):
     """Halo rows repeat exactly the same arithmetic: any banding gives the same bits."""
     rng = np.random.default_rng(len(kind) + 7)
     for r, dtype in [(1, np.float64), (2, np.float32)]:
         A, x0, g, value = _case(rng, (37, 19), r, dtype, kind)
         results = []
         for variant in [_forced(0, 1024)] + VARIANTS:
-            monkeypatch.setattr(planar, "_plan", variant)
-            results.append(_run(x0, g, A, 0.1, 17, kind, value, False))
+            results.append(_run(x0, g, A, 0.1, 17, kind, value, False, plan=variant))
         for x, done, last in results[1:]:
             assert np.array_equal(x, results[0][0]) and done == 17 and last == results[0][2]
+
+
+@pytest.mark.parametrize("kernel, twin", [
+    (planar.correlate_into, naive.correlate_into),
+    (planar.correlate_into_serial, naive.correlate_into_serial)], ids=["parallel", "serial"])
+@pytest.mark.parametrize("add", [False, True])
+def test_correlate_into_matches_twin(kernel, twin, add):
+    """The input term B (*) u: the padded array read as it is, frame included."""
+    rng = np.random.default_rng([add, kernel is planar.correlate_into])
+    for (h, w), r, dtype in [((1, 1), 1, np.float64), ((6, 9), 1, np.float64),
+                             ((5, 4), 2, np.float32), ((8, 3), 0, np.float64)]:
+        k = 2 * r + 1
+        K = rng.uniform(-1, 1, (k, k)).astype(dtype)
+        K[rng.random((k, k)) < 0.3] = 0.0           # zero taps are skipped
+        pad = rng.uniform(-1, 1, (h + 2 * r, w + 2 * r)).astype(dtype)
+        out = rng.uniform(-1, 1, (h, w)).astype(dtype)
+        want = twin(out, pad, K, r, add)
+        kernel(out, pad, K, r, add)
+        np.testing.assert_allclose(out, want, **TOL[dtype])

@@ -1,5 +1,6 @@
 """The tiny-network fast path gives the numbers of cnnum.network (its reference twin)."""
 
+import naive
 import numpy as np
 import pytest
 
@@ -7,7 +8,6 @@ from cnnum.kernels.padding import neighbour_table
 from cnnum.robot import cnn_controller, cpg_controller
 from cnnum.tinynet import TinySimulator
 from tests.robot_helpers import random_genomes
-from tests.robot_naive import euler_run
 
 
 def _reference(ctrl, dt, x0, inputs, steps):
@@ -47,7 +47,7 @@ def _case(arrangement, model):
 @pytest.mark.parametrize("model", ["cy", "fsr"])
 def test_cnn_controller_matches_numpy_twin(arrangement, model):
     ctrl, x0, inputs = _case(arrangement, model)
-    ref = euler_run(ctrl.network, ctrl.arrangement.shape, x0, inputs, 4, 0.2)
+    ref = naive.periodic_network_outputs(ctrl.network, ctrl.arrangement.shape, x0, inputs, 4, 0.2)
     np.testing.assert_allclose(_fast(ctrl, 0.2, x0, inputs, 4), ref, rtol=0, atol=1e-12)
 
 
@@ -75,7 +75,8 @@ def test_cpg_matches_twin_and_locks_into_tripod():
     x0 = np.random.default_rng(1).uniform(-0.1, 0.1, (2, 6))
     dt = 0.1
     np.testing.assert_allclose(_fast(ctrl, dt, x0, [None] * 100, 2),
-                               euler_run(ctrl.network, (1, 6), x0, [None] * 100, 2, dt),
+                               naive.periodic_network_outputs(ctrl.network, (1, 6), x0,
+                                                              [None] * 100, 2, dt),
                                rtol=0, atol=1e-12)
     y = _fast(ctrl, dt, x0, [None] * 4000, 1)[-800:, 0, :]     # after 320 tau
     ups = [np.flatnonzero(np.diff(np.sign(y[:, c] - y[:, c].mean())) > 0) for c in range(6)]

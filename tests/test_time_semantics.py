@@ -6,9 +6,9 @@ from __future__ import annotations
 import dataclasses
 import warnings
 
+import naive
 import numpy as np
 import pytest
-from naive import small_fsr_run as small_fsr_run_naive
 
 from cnnum import backends, data
 from cnnum.backends.analog_network import ContinuousAnalogNetwork
@@ -82,8 +82,10 @@ def test_small_network_kernel_matches_its_twin(shape):
     x = x0.copy()
     nxt = small_fsr_run(x, g0, A, B, z, inv_tau, tables, fills, src, amp, 0.02, 40,
                         np.uint64(99), 0)
-    want = small_fsr_run_naive(x0, u, A, B, z, inv_tau, shape, kinds, src, noise, 0.02, 40,
-                               99)
+    g0_twin = np.array([naive.fold_input(u[q], B[q], z[q], shape, kinds[q]) for q in range(n)])
+    np.testing.assert_allclose(g0, g0_twin, rtol=0, atol=1e-12)
+    want = naive.small_fsr_run(x0, g0_twin, A, B, z, inv_tau, shape, kinds, src, amp, 0.02,
+                               40, 99, 0)
     assert nxt == 40
     np.testing.assert_allclose(x, want, rtol=0, atol=1e-12)
 

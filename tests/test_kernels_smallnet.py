@@ -1,0 +1,155 @@
+"""The small-network kernels (cnnum.kernels.smallnet) against their numpy twins.
+
+Every network case has layers with different boundaries (periodic, zero-flux, fixed with a
+value) and terms between them, so the boundary rule is checked: every term of layer q
+reads its signal through layer q's boundary, i.e. through ``tables[q]``/``fills[q]``.
+Float kernels agree to rounding, the integer ones exactly.
+"""
+
+from __future__ import annotations
+
+import naive
+import numpy as np
+import pytest
+
+from cnnum.kernels import smallnet
+from cnnum.kernels.config import FIXED, PERIODIC, ZERO_FLUX
+from cnnum.kernels.padding import neighbour_table
+
+BOUNDARIES = [(PERIODIC, 0.0), (ZERO_FLUX, 0.0), (FIXED, -0.4)]
+SHAPES = [(2, 3), (1, 6), (4, 3)]
+
+
+def _flat(shape, r, boundaries):
+    tables = np.stack([neighbour_table(shape, r, kind) for kind, _ in boundaries])
+    fills = np.array([value for _, value in boundaries], float)
+    return tables, fills
+
+
+def _taps(rng, n, r):
+    """``n`` rows of (2r+1)^2 uniform tap weights, about a third of them zero."""
+    K = rng.uniform(-0.5, 0.5, (n, (2 * r + 1) ** 2))
+    K[rng.random(K.shape) < 0.3] = 0.0
+    return K
+
+
+@pytest.mark.parametrize("boundary", BOUNDARIES + [(FIXED, 0.7)])
+@pytest.mark.parametrize("r", [1, 2])
+def test_gather_matches_twin(boundary, r):
+    rng = np.random.default_rng([boundary[0], r])
+    for shape in SHAPES:
+        values = rng.uniform(-1, 1, shape[0] * shape[1])
+        kernel = _taps(rng, 1, r)[0]
+        table = neighbour_table(shape, r, boundary[0])
+        out = np.empty(values.size)
+        smallnet.gather(values, table, boundary[1], kernel, out)
+        np.testing.assert_allclose(out, naive.gather(values, shape, boundary, kernel),
+                                   rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("boundary", BOUNDARIES)
+def test_fold_input_matches_twin(boundary):
+    rng = np.random.default_rng(boundary[0] + 10)
+    for shape in SHAPES:
+        cells = shape[0] * shape[1]
+        u, z = rng.uniform(-1, 1, cells), rng.uniform(-0.3, 0.3, cells)
+        B = rng.uniform(-1, 1, (9, cells))     # per-cell coefficients
+        B[rng.random(9) < 0.3] = 0.0
+        out = np.empty(cells)
+        smallnet.fold_input(u, B, z, neighbour_table(shape, 1, boundary[0]), boundary[1], out)
+        np.testing.assert_allclose(out, naive.fold_input(u, B, z, shape, boundary),
+                                   rtol=0, atol=1e-12)
+
+
+def _network(rng, shape, r):
+    """Three layers with the three boundaries: own feedback, and terms 0 -> 1, 1 -> 0,
+    0 -> 2 between layers of different boundaries."""
+    cells = shape[0] * shape[1]
+    dst = np.array([0, 1, 2, 1, 0, 2], np.int64)
+    src = np.array([0, 1, 2, 0, 1, 0], np.int64)
+    return dict(x=rng.uniform(-1.5, 1.5, (3, cells)), g=rng.uniform(-0.5, 0.5, (3, cells)),
+                K=_taps(rng, len(dst), r), dst=dst, src=src,
+                fsr=np.array([True, False, True]))
+
+
+@pytest.mark.parametrize("kernel, twin", [(smallnet.euler_advance, naive.euler_advance),
+                                          (smallnet.rk4_advance, naive.rk4_advance)],
+                         ids=["euler", "rk4"])
+@pytest.mark.parametrize("r", [1, 2])
+def test_advance_matches_twin(kernel, twin, r):
+    rng = np.random.default_rng([r, kernel is smallnet.rk4_advance])
+    for shape in SHAPES:
+        n = _network(rng, shape, r)
+        tables, fills = _flat(shape, r, BOUNDARIES)
+        x = n["x"].copy()
+        kernel(x, n["g"], n["K"], n["dst"], n["src"], tables, fills, n["fsr"], 0.1, 7)
+        want = twin(n["x"], n["g"], n["K"], n["dst"], n["src"], shape, BOUNDARIES, n["fsr"],
+                    0.1, 7)
+        np.testing.assert_allclose(x, want, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("rk4", [False, True], ids=["euler", "rk4"])
+@pytest.mark.parametrize("sensor_layer", [0, -1])
+def test_tick_matches_twin(rk4, sensor_layer):
+    rng = np.random.default_rng([rk4, sensor_layer + 1])
+    for shape in SHAPES[:2]:
+        cells = shape[0] * shape[1]
+        n = _network(rng, shape, 1)
+        tables, fills = _flat(shape, 1, BOUNDARIES)
+        u = rng.uniform(-1, 1, (3, cells))
+        bias = rng.uniform(-0.3, 0.3, (3, cells))
+        # input terms: layer 0's own, layer 0's input read by layer 1, layer 2's own
+        cdst, csrc = np.array([0, 1, 2], np.int64), np.array([0, 0, 2], np.int64)
+        Kc = _taps(rng, 3, 1)
+        sensors = rng.uniform(-1, 1, 4)
+        where = rng.permutation(cells)[:4].astype(np.int64)
+        out_layers = np.array([1, 2], np.int64)
+        gains = rng.uniform(0.5, 2.0, 2)
+        x, uk, g, out = n["x"].copy(), u.copy(), np.empty((3, cells)), np.empty(8)
+        smallnet.tick(x, uk, g, bias, Kc, cdst, csrc, n["K"], n["dst"], n["src"], tables,
+                      fills, n["fsr"], 0.1, 5, sensors, sensor_layer, where, out_layers, gains,
+                      out, rk4)
+        want = naive.tick(n["x"], u, bias, Kc, cdst, csrc, n["K"], n["dst"], n["src"], shape,
+                          BOUNDARIES, n["fsr"], 0.1, 5, sensors, sensor_layer, where,
+                          out_layers, gains, rk4)
+        for got, expected in zip((x, uk, g, out), want, strict=True):
+            np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
+
+
+INT_BOUNDARIES = [(PERIODIC, 0), (ZERO_FLUX, 0), (FIXED, -100)]
+
+
+@pytest.mark.parametrize("boundary", INT_BOUNDARIES + [(FIXED, 256)])
+def test_fixed_input_term_matches_twin(boundary):
+    rng = np.random.default_rng(boundary[0] + 20)
+    for shape in SHAPES:
+        cells = shape[0] * shape[1]
+        Bq = rng.integers(-300, 300, 9)
+        uq, gz = rng.integers(-256, 257, cells), rng.integers(-5000, 5000, cells)
+        out = np.empty(cells, np.int64)
+        smallnet.fixed_input_term(Bq, uq, neighbour_table(shape, 1, boundary[0]),
+                                  boundary[1], gz, out)
+        assert np.array_equal(out, naive.fixed_input_term(Bq, uq, shape, boundary, gz))
+
+
+@pytest.mark.parametrize("half", [32, 0], ids=["nearest", "truncate"])
+def test_fixed_advance_matches_twin(half):
+    rng = np.random.default_rng(half)
+    one, shift, lo, hi = 256, 6, -2**16, 2**16 - 1        # narrow enough to saturate
+    saturations = 0
+    for shape in SHAPES:
+        cells = shape[0] * shape[1]
+        x0 = rng.integers(-one, one + 1, (3, cells))
+        gext, gz = rng.integers(-8000, 8000, (2, 3, cells))
+        Aq, Bq = rng.integers(-120, 120, (2, 3, 9))
+        src = np.array([-1, 0, 1], np.int64)
+        tables, _ = _flat(shape, 1, INT_BOUNDARIES)
+        fills = np.array([value for _, value in INT_BOUNDARIES], np.int64)
+        x = x0.copy()
+        nsat = smallnet.fixed_advance(x, np.empty_like(x), gext, gz, Aq, Bq, src, tables,
+                                      fills, shift, half, one, lo, hi, 6)
+        want, want_sat = naive.fixed_advance(x0, gext, gz, Aq, Bq, src, shape, INT_BOUNDARIES,
+                                             shift, half, one, lo, hi, 6)
+        assert np.array_equal(x, want) and nsat == want_sat
+        saturations += nsat
+    assert saturations > 0

@@ -183,14 +183,22 @@ class PoolExecutor(_Executor):
 _ADDRESS = re.compile(r"(?:(?:tcp|tls)://)?(\[[0-9A-Fa-f:.]+\]|[\w.-]+):(\d{1,5})")
 
 
+def scheduler_address_problem(address: str) -> str | None:
+    """What is wrong with the form of a scheduler address, or None."""
+    if address.startswith("inproc://") or _ADDRESS.fullmatch(address):
+        return None
+    return (f"{address!r} is not a scheduler address (tcp://host:port, tls://host:port, "
+            "inproc://... or host:port)")
+
+
 def _probe(address: str, timeout: float) -> None:
     """Fail at once on a malformed address or a refused connection."""
+    problem = scheduler_address_problem(address)
+    if problem:
+        raise ExecutorError(problem, field="--scheduler")
     if address.startswith("inproc://"):
         return
     m = _ADDRESS.fullmatch(address)
-    if not m:
-        raise ExecutorError(f"{address!r} is not a scheduler address (tcp://host:port, "
-                            "tls://host:port, inproc://... or host:port)", field="--scheduler")
     try:
         socket.create_connection((m[1].strip("[]"), int(m[2])), timeout=timeout).close()
     except OSError as exc:

@@ -30,7 +30,10 @@ def cli_refuses(capsys):
     from cnnum.cli.main import main
 
     def refuse(command, *argv) -> str:
-        rc = main([command, *argv])
+        try:
+            rc = main([command, *argv])
+        except SystemExit as exc:      # refused while parsing the command line
+            rc = exc.code
         cap = capsys.readouterr()
         err = cap.err.strip()
         assert rc == 2, (rc, cap.out, cap.err)

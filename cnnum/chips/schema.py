@@ -138,10 +138,17 @@ def check_value(spec: Field, value):
     ok, norm = _KIND_CHECKS[spec.kind](spec, value)
     if not ok:
         hint = ""
-        if spec.kind in ("int", "float") and isinstance(value, str):
+        if spec.kind in ("int", "float") and isinstance(value, str) and _finite_text(value):
             hint = " (YAML reads 1e8 as text: write 1.0e+8)"
         raise ValueError(f"must be {allowed(spec)}, got {value!r}{hint}")
     return norm
+
+
+def _finite_text(text: str) -> bool:
+    try:
+        return math.isfinite(float(text))
+    except ValueError:
+        return False
 
 
 def _number(spec, v):

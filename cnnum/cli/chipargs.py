@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from .. import backends
+from . import options
 
 
 def add_chip_arguments(parser, *, seed: bool = False, default: str = "ideal") -> None:
@@ -15,7 +16,7 @@ def add_chip_arguments(parser, *, seed: bool = False, default: str = "ideal") ->
                         dest="chip_set", help="override a profile parameter, validated like "
                         "the file, e.g. --set analog.weight_mismatch=0.03 (repeatable)")
     if seed:
-        parser.add_argument("--seed", type=int, default=0,
+        parser.add_argument("--seed", type=options.seed, default=0,
                             help="chip instance (frozen mismatch) and noise seed")
 
 

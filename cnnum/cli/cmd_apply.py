@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-import argparse
 import time
 
 from .. import images, library
 from ..api import run
 from ..errors import InputError
+from ..fileio import check_output_file
+from . import options
 from .chipargs import add_chip_arguments, backend_from_args
 
 
@@ -17,7 +18,7 @@ def register(sub) -> None:
         description="Run one CNN template on a picture. Pictures map gray p in 0..255 to "
         "the cell value 1 - 2p/255 (black = +1, white = -1) and back. Templates that read "
         "no input (THRESHOLD, CCD, ...) take INPUT as their initial state unless --x0 says "
-        "otherwise.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        "otherwise.")
     p.add_argument("template", metavar="TEMPLATE", help="library template name "
                    "(case-insensitive; see 'cnnum templates')")
     p.add_argument("input", metavar="INPUT.png", help="input picture (any format Pillow reads)")
@@ -25,16 +26,17 @@ def register(sub) -> None:
                    help="where to write the output picture (PNG)")
     p.add_argument("--x0", metavar="X0", default=None,
                    help="initial state: a picture file, 'input' (a copy of the input), or a "
-                   "number in [-1, 1]; default: the template's own default")
-    p.add_argument("--time", type=float, default=None, metavar="TAU",
+                   "number in [-1, 1] (default: the template's own)")
+    p.add_argument("--time", type=options.positive, default=None, metavar="TAU",
                    help="run time in tau (default: the template's recommended time for "
                    "this picture size)")
-    p.add_argument("--dt", type=float, default=None, help="integration step in tau "
+    p.add_argument("--dt", type=options.positive, default=None, help="integration step in tau "
                    "(default: the chip's)")
     p.add_argument("--method", choices=("euler", "rk4"), default="euler",
                    help="integration method")
-    p.add_argument("--tol", type=float, default=None, help="stop when max |dx/dt| falls "
-                   "below this (then --time is the limit) and report the settling time")
+    p.add_argument("--tol", type=options.positive, default=None,
+                   help="stop when max |dx/dt| falls below this (then --time is the limit) "
+                   "and report the settling time (default: none, run for --time)")
     add_chip_arguments(p, seed=True)
     p.add_argument("--library", action="append", default=[], metavar="FILE.yaml",
                    help="an extra template library file (repeatable)")
@@ -52,6 +54,7 @@ def parse_x0(spec: str | None):
 
 
 def main(args) -> int:
+    check_output_file(args.output, "--output")
     for path in args.library:
         library.add_file(path)
     template = library.get(args.template)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 import sys
 
 from ..errors import AssemblyError
@@ -17,7 +16,7 @@ def register(sub) -> None:
         "isa/REFERENCE.md). The program is checked against the chip (memories, slots, array "
         "size, boundaries, coefficient range) and its template coefficients are stored at "
         "the chip's precision. Every error is reported with file:line:col and the source "
-        "line.", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        "line.")
     p.add_argument("source", metavar="PROG.cnnasm", help="program source")
     p.add_argument("-o", "--output", metavar="PROG.cnnb", default=None,
                    help="image to write (default: the source name with .cnnb)")

@@ -18,7 +18,7 @@ def register(sub) -> None:
                    help="program source to write (.cnnasm; .cnnb writes the image)")
     p.add_argument("--boundary", default=None, metavar="B",
                    help="replace a boundary the chip lacks (zero-flux or 'fixed V'); "
-                   "changes the dynamics, with a warning")
+                   "changes the dynamics, with a warning (default: none, refuse)")
     p.add_argument("--clamp", action="store_true",
                    help="clamp coefficients outside the chip's range or template bits "
                    "(with a warning) instead of stopping")

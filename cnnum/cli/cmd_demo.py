@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 
 from ..demo import SECTIONS, run_demo
+from . import options
 
 
 def register(sub) -> None:
@@ -18,12 +19,13 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", default="demo_out", metavar="DIR",
                    help="folder for the pictures and plots (default: demo_out)")
     p.add_argument("--picture", default=None, metavar="FILE.png",
-                   help="use this picture instead of the bundled one")
+                   help="use this picture (default: the bundled programs/pictures/demo.png)")
     p.add_argument("--chip", default="ideal", help="chip for the template tour")
-    p.add_argument("--seconds", type=float, default=20.0,
-                   help="length of the demo walks in simulated seconds (default 20)")
+    p.add_argument("--seconds", type=options.positive, default=20.0,
+                   help="length of the demo walks in simulated seconds")
     p.add_argument("--only", action="append", default=None, metavar="SECTION",
-                   help="run only this section (repeatable): " + ", ".join(n for n, _ in SECTIONS))
+                   help="run only this section (repeatable): " + ", ".join(n for n, _ in SECTIONS)
+                   + " (default: all)")
     p.set_defaults(func=main)
 
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
-
 from ..isa import disassemble, read_image
 
 
@@ -11,11 +9,10 @@ def register(sub) -> None:
     p = sub.add_parser(
         "disasm", help="disassemble a program image (.cnnb) into .cnnasm source",
         description="Print a program image as .cnnasm source. Assembling that source for "
-        "the same chip gives the same image, byte for byte.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        "the same chip gives the same image, byte for byte.")
     p.add_argument("image", metavar="PROG.cnnb", help="program image")
     p.add_argument("-o", "--output", metavar="PROG.cnnasm", default=None,
-                   help="write the source here instead of printing it")
+                   help="write the source here (default: print it)")
     p.set_defaults(func=main)
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from . import options
+
 
 def register(sub) -> None:
     p = sub.add_parser("evolve", help="evolve hexapod controllers (the paper's GA or CMA-ES)",
@@ -11,17 +13,18 @@ def register(sub) -> None:
                        "generation), log.csv, fitness.png and best.yaml into RUN_DIR.")
     p.add_argument("experiment", help="experiment YAML, e.g. sim/experiments/paper_v1.yaml")
     p.add_argument("-o", "--output", required=True, metavar="RUN_DIR", help="run folder")
-    p.add_argument("--workers", type=int, default=None,
+    p.add_argument("--workers", type=options.workers, default=None,
                    help="local worker processes (default: all cores; 1 = in-process)")
     p.add_argument("--scheduler", metavar="ADDR", default=None,
-                   help="a Dask scheduler address (tcp://host:port) to evaluate on")
+                   type=options.scheduler, help="a Dask scheduler address (tcp://host:port) to "
+                   "evaluate on (default: none, local processes)")
     p.add_argument("--resume", action="store_true", help="continue a stopped run in RUN_DIR")
     p.add_argument("--chip", metavar="CHIP", default=None,
                    help="evolve on this chip model (ideal, castle12, ace16k, ...): every "
                    "candidate runs as its compiled program on it; overrides the experiment's "
-                   "chip: section")
+                   "chip: section (default: the experiment's chip, else ideal)")
     p.add_argument("--optimizer", choices=("ga", "cma"), default=None,
-                   help="override the experiment's optimizer")
+                   help="override the experiment's optimizer (default: the experiment's)")
     p.add_argument("--no-progress", action="store_true", help="a line per generation instead "
                    "of a progress bar")
     p.set_defaults(func=run)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -12,6 +11,7 @@ from .. import images
 from ..errors import AssemblyError, InputError
 from ..machine import Machine
 from ..machine.observe import Profiler, Tracer
+from . import options
 from .chipargs import add_chip_arguments, backend_from_args
 from .cmd_asm import report_assembly_error
 
@@ -21,12 +21,12 @@ def register(sub) -> None:
         "exec", help="run a CNN-UM program (.cnnasm or .cnnb) on a chip model",
         description="Run a program on a chip model. Picture ports take PNG files; vector "
         "ports take comma-separated numbers or a text file of numbers. A program that "
-        "YIELDs runs --ticks control ticks (inputs stay bound).",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        "YIELDs runs --ticks control ticks (inputs stay bound).")
     p.add_argument("program", metavar="PROG", help="program source (.cnnasm) or image (.cnnb, "
                    "or an exported .hex, .memh (or memh folder), .h or .json)")
     p.add_argument("--format", default=None, metavar="FORMAT", help="format of PROG when its "
-                   "suffix does not say: cnnb, ihex, memh, c or json (see cnnum export)")
+                   "suffix does not say: cnnb, ihex, memh, c or json (see cnnum export; default: "
+                   "from the suffix)")
     add_chip_arguments(p, seed=True)
     p.add_argument("--in", dest="inputs", action="append", default=[], metavar="NAME=FILE",
                    help="bind an input port: NAME=picture.png, NAME=v1,v2,... or "
@@ -38,12 +38,12 @@ def register(sub) -> None:
                    help="print each instruction, its operands and the memories it changed")
     p.add_argument("--profile", action="store_true", help="print chip time per instruction "
                    "from the chip's timing model, the total and the frames per second")
-    p.add_argument("--ticks", type=int, default=1, help="control ticks (YIELDs) to run "
+    p.add_argument("--ticks", type=options.count, default=1, help="control ticks (YIELDs) to run "
                    "before stopping a program that does not halt")
-    p.add_argument("--max-instructions", type=int, default=10_000_000,
+    p.add_argument("--max-instructions", type=options.count, default=10_000_000,
                    help="instruction budget per run (to halt or to a yield)")
-    p.add_argument("--max-chip-time", type=float, default=None, metavar="SECONDS",
-                   help="chip-time budget per run (to halt or to a yield)")
+    p.add_argument("--max-chip-time", type=options.positive, default=None, metavar="SECONDS",
+                   help="chip-time budget per run (to halt or to a yield; default: none)")
     p.add_argument("--any-target", action="store_true", help="run an image assembled for "
                    "another chip (its coefficients stay at that chip's precision)")
     p.set_defaults(func=main)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
-
 from ..errors import AssemblyError
 from ..export.verilog import cli as verilog_cli
 from .chipargs import add_chip_arguments, backend_from_args
@@ -15,12 +13,12 @@ def register(sub) -> None:
 
     listing = "; ".join(f"{name}: {m.SUMMARY}" for name, m in FORMATS.items())
     p = sub.add_parser(
-        "export", help="export a program for hardware: image, Intel HEX, $readmemh, C, JSON",
+        "export", help="export a program for hardware: image, Intel HEX, $readmemh, C, JSON, "
+        "Verilog",
         description="Export a program for a chip. A .cnnasm source is assembled for the chip "
         "(and the manifest reports each coefficient's quantisation error); a .cnnb image "
         "must have been assembled for that chip. Formats: " + listing + ". Formats "
-        f"{', '.join(READABLE)} can be read back by 'cnnum exec'. Layouts: docs/export.md.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        f"{', '.join(READABLE)} can be read back by 'cnnum exec'. Layouts: docs/export.md.")
     p.add_argument("program", metavar="PROGRAM", help="program source (.cnnasm) or image "
                    "(.cnnb, or any exported file that holds the image)")
     add_chip_arguments(p)
@@ -33,9 +31,9 @@ def register(sub) -> None:
                    "manifest); default: the file name's stem")
     p.add_argument("--source", metavar="PROG.cnnasm", default=None,
                    help="with an image: its source, for the quantisation errors (it must "
-                   "assemble to the same image)")
+                   "assemble to the same image; default: none)")
     p.add_argument("--input-format", default=None, metavar="FORMAT",
-                   help="format of PROGRAM when its suffix does not say")
+                   help="format of PROGRAM when its suffix does not say (default: from the suffix)")
     p.add_argument("--strip", action="store_true", help="leave the symbol table out of the "
                    "image")
     verilog_cli.add_arguments(p)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from . import options
+
 
 def register(sub) -> None:
     p = sub.add_parser("transfer", help="the reality-gap matrix: every controller on every "
@@ -16,14 +18,16 @@ def register(sub) -> None:
     p.add_argument("--controllers", nargs="+", metavar="C", default=None,
                    help="controller files or bundled names (default: the controllers "
                    "bundled per chip and the CPG)")
-    p.add_argument("--instances", type=int, default=3,
-                   help="unseen chip instances per analog cell (default 3)")
-    p.add_argument("--episodes", type=int, default=2,
-                   help="unseen episode seeds per chip instance (default 2)")
-    p.add_argument("--seconds", type=float, default=None, help="walk length (default 20)")
-    p.add_argument("--workers", type=int, default=None,
+    p.add_argument("--instances", type=options.count, default=3,
+                   help="unseen chip instances per analog cell")
+    p.add_argument("--episodes", type=options.count, default=2,
+                   help="unseen episode seeds per chip instance")
+    p.add_argument("--seconds", type=options.positive, default=None,
+                   help="walk length in seconds (default: 20)")
+    p.add_argument("--workers", type=options.workers, default=None,
                    help="local worker processes (default: all cores; 1 = in-process)")
-    p.add_argument("--scheduler", metavar="ADDR", default=None, help="a Dask scheduler")
+    p.add_argument("--scheduler", metavar="ADDR", default=None, type=options.scheduler,
+                   help="a Dask scheduler address (default: none, local processes)")
     p.set_defaults(func=run)
 
 

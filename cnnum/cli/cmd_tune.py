@@ -6,6 +6,7 @@ import shlex
 import sys
 
 from .. import library
+from . import options
 
 
 def register(sub) -> None:
@@ -24,30 +25,31 @@ def register(sub) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[],
                    metavar="SECTION.KEY=VALUE", help="profile override for tuning (repeatable), "
                    "e.g. analog.weight_mismatch=0.1")
-    p.add_argument("--instances", type=int, default=8, metavar="N",
-                   help="training chip instances (default 8)")
-    p.add_argument("--pictures", type=int, default=2, metavar="P",
-                   help="random pictures (default 2)")
-    p.add_argument("--shape", default="24x24", metavar="HxW", help="picture shape (24x24)")
-    p.add_argument("--picture-seed", type=int, default=0, metavar="S",
-                   help="seed of the random pictures (default 0)")
-    p.add_argument("--budget", type=int, default=120, metavar="EVALS",
-                   help="objective evaluations, the original's included (default 120)")
-    p.add_argument("--seed", type=int, default=0, help="optimiser seed (default 0)")
-    p.add_argument("--sigma", type=float, default=0.15,
-                   help="initial step relative to each coefficient (default 0.15)")
-    p.add_argument("--margin-weight", type=float, default=0.1, metavar="W",
-                   help="weight of the margin shortfall term (default 0.1; 0: error rate only)")
-    p.add_argument("--validate", type=int, default=4, metavar="K",
-                   help="held-out instances (seeds 0..K-1) scored before/after (default 4; "
-                   "0: none)")
+    p.add_argument("--instances", type=options.count, default=8, metavar="N",
+                   help="training chip instances")
+    p.add_argument("--pictures", type=options.count, default=2, metavar="P",
+                   help="random pictures")
+    p.add_argument("--shape", type=options.shape, default=(24, 24), metavar="HxW",
+                   help="picture shape, at least 3x3 (default: 24x24)")
+    p.add_argument("--picture-seed", type=options.seed, default=0, metavar="S",
+                   help="seed of the random pictures")
+    p.add_argument("--budget", type=options.integer(2), default=120, metavar="EVALS",
+                   help="objective evaluations, the original's included")
+    p.add_argument("--seed", type=options.seed, default=0, help="optimiser seed")
+    p.add_argument("--sigma", type=options.positive, default=0.15,
+                   help="initial step relative to each coefficient")
+    p.add_argument("--margin-weight", type=options.non_negative_number, default=0.1,
+                   metavar="W", help="weight of the margin shortfall term (0: error rate only)")
+    p.add_argument("--validate", type=options.non_negative, default=4, metavar="K",
+                   help="held-out instances (seeds 0..K-1) scored before/after (0: none)")
     p.add_argument("--name", default=None, help="name of the tuned template "
                    "(default TEMPLATE_CHIP, e.g. EDGE_ACE16K)")
     p.add_argument("--library", action="append", default=[], metavar="FILE",
                    help="extra template library file (repeatable)")
-    p.add_argument("--workers", type=int, default=1, metavar="N",
-                   help="local worker processes for the candidates (default 1: inline)")
-    p.add_argument("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address")
+    p.add_argument("--workers", type=options.workers, default=1, metavar="N",
+                   help="local worker processes for the candidates (default: 1, inline)")
+    p.add_argument("--scheduler", default=None, metavar="ADDR", type=options.scheduler,
+                   help="Dask scheduler address (default: none, local processes)")
     p.add_argument("-o", "--output", required=True, metavar="tuned.yaml",
                    help="the template library file to write")
     p.set_defaults(func=main)
@@ -67,28 +69,16 @@ def _overrides(items) -> dict:
     return out
 
 
-def _shape(text: str) -> tuple:
-    from ..errors import InputError
-
-    try:
-        h, w = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise InputError(f"--shape {text!r}: expected HxW, e.g. 24x24") from None
-    if h < 3 or w < 3:
-        raise InputError("--shape: at least 3x3")
-    return h, w
-
-
 def main(args) -> int:
-    from ..tune import Objective, TuneError, tune, validate, write_library
+    from ..fileio import check_output_file
+    from ..tune import Objective, tune, validate, write_library
 
+    check_output_file(args.output, "--output")
     for f in args.library:
         library.add_file(f)
     t = library.get(args.template)
-    if args.instances < 1 or args.pictures < 1:
-        raise TuneError("--instances and --pictures must be at least 1")
     obj = Objective(t.name, chip=args.chip, overrides=_overrides(args.overrides),
-                    instances=args.instances, pictures=args.pictures, shape=_shape(args.shape),
+                    instances=args.instances, pictures=args.pictures, shape=tuple(args.shape),
                     picture_seed=args.picture_seed, margin_weight=args.margin_weight,
                     libraries=tuple(args.library))
     obj.candidate(obj.start())   # checks the chip, overrides and template before running

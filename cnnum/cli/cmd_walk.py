@@ -8,8 +8,9 @@ chip it names (see :mod:`cnnum.compile.walk`)."""
 from __future__ import annotations
 
 import json
-import math
 import sys
+
+from . import options
 
 
 def register(sub) -> None:
@@ -21,18 +22,20 @@ def register(sub) -> None:
     p.add_argument("controller", nargs="?", default=None,
                    help="controller YAML, or a program from cnnum compile (.cnnasm, .cnnb); "
                    "default: the controller bundled for --chip")
-    p.add_argument("--seconds", type=float, default=None,
+    p.add_argument("--seconds", type=options.positive, default=None,
                    help="seconds to walk after settling (default: the file's, 20)")
-    p.add_argument("--seed", type=int, default=None,
+    p.add_argument("--seed", type=options.seed, default=None,
                    help="controller YAML: the episode seed (initial CNN states; default: "
                    "the file's); program: the chip instance")
-    p.add_argument("--chip-seed", type=int, default=0,
+    p.add_argument("--chip-seed", type=options.seed, default=0,
                    help="controller YAML on a chip: the chip instance (mismatch, noise)")
-    p.add_argument("--dt", type=float, default=None,
+    p.add_argument("--dt", type=options.number(above=0, at_most=1), default=None,
                    help="the network's integration step in tau (default: the chip's; "
                    "ideal: the controller's dt_tau or 0.01)")
-    p.add_argument("--gif", metavar="F", default=None, help="write an animated GIF of the walk")
-    p.add_argument("--fps", type=float, default=10.0, help="GIF frames per second")
+    p.add_argument("--gif", metavar="F", default=None,
+                   help="write an animated GIF of the walk (default: none)")
+    p.add_argument("--fps", type=options.positive, default=10.0,
+                   help="GIF frames per second")
     p.add_argument("--gui", action="store_true", help="a PyBullet GUI window (needs a display)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     from ..compile.walk import add_arguments
@@ -42,22 +45,7 @@ def register(sub) -> None:
 
 
 def check_args(args) -> None:
-    from ..errors import InputError
-
-    def positive(name, v):
-        if v is not None and not (math.isfinite(v) and v > 0):
-            raise InputError(f"must be a finite number > 0, got {v}", field=name)
-
-    positive("--seconds", args.seconds)
-    positive("--fps", args.fps)
-    positive("--dt", args.dt)
-    if args.dt is not None and args.dt > 1:
-        raise InputError(f"must be at most 1 tau, got {args.dt}", field="--dt")
-    for name in ("seed", "chip_seed", "episode_seed"):
-        v = getattr(args, name, None)
-        if v is not None and v < 0:
-            raise InputError(f"must be >= 0, got {v}",
-                             field=f"--{name.replace('_', '-')}")
+    """What the option types cannot see alone: the GIF's path."""
     if args.gif:
         from ..fileio import check_output_file
 

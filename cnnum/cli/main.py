@@ -5,17 +5,41 @@ from __future__ import annotations
 import argparse
 import importlib
 import pkgutil
+import re
 import sys
 
 from ..errors import CnnumError
 
 EXIT_USER_ERROR = 2
 
+# Library parameter names that a command spells differently on its command line.
+_OPTION_OF = {"t_end": "time"}
+
+
+class _Help(argparse.HelpFormatter):
+    """Shows each option's default once, and only where there is one to show: a help
+    text that already speaks of its default, a flag and an unset option get none added."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if ("default" in text.lower() or action.required or not action.option_strings
+                or default is None or default is False or default == []
+                or default is argparse.SUPPRESS):
+            return text
+        return text + " (default: %(default)s)"
+
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _Help)
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # one line and status 2, like every other user error
-        self.print_usage(sys.stderr)
-        self.exit(EXIT_USER_ERROR, f"{self.prog}: error: {message}\n")
+        message = re.sub(r"^argument ([^:]+): ",
+                         lambda m: max(m[1].split("/"), key=len) + ": ", message)
+        self.exit(EXIT_USER_ERROR, f"{self.prog}: error: {message} (see '{self.prog} "
+                  "--help')\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -33,6 +57,24 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def in_cli_words(exc: CnnumError, parser: argparse.ArgumentParser) -> CnnumError:
+    """An error about a library parameter (``field='t_end'``), told as the command's option
+    (``--time``); errors located in a file keep their field, the file's own key."""
+    if exc.file or not exc.field or exc.field.startswith("-"):
+        return exc
+    dest = _OPTION_OF.get(exc.field, exc.field)
+    for action in parser._actions:
+        if action.dest == dest and action.option_strings:
+            exc.field = max(action.option_strings, key=len)
+            break
+    return exc
+
+
+def _command_parser(parser, name):
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return sub.choices[name]
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -42,6 +84,7 @@ def main(argv=None) -> int:
     try:
         return int(args.func(args) or 0)
     except CnnumError as exc:
+        exc = in_cli_words(exc, _command_parser(parser, args.command))
         print(f"cnnum {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_USER_ERROR
     except KeyboardInterrupt:

@@ -13,6 +13,8 @@ from ..errors import InputError
 
 
 def add_arguments(p) -> None:
+    from ..cli.options import seed as _seed
+
     p.add_argument("--chip", default=None, metavar="CHIP",
                    help="the chip model to walk on (default: the one the controller was "
                    "evolved for, else ideal); with no controller, its bundled controller")
@@ -20,8 +22,8 @@ def add_arguments(p) -> None:
                    dest="chip_set", help="for a program: override a chip profile parameter")
     p.add_argument("--harness", default=None, metavar="FILE",
                    help="for a .cnnb program: the .cnnasm (or controller YAML) whose wiring "
-                   "and simulation settings to use")
-    p.add_argument("--episode-seed", type=int, default=None,
+                   "and simulation settings to use (default: a .cnnasm program's own)")
+    p.add_argument("--episode-seed", type=_seed, default=None,
                    help="for a program: the seed of the initial CNN states (default: the "
                    "harness's); --seed then picks the chip instance")
 

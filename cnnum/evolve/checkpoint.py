@@ -4,12 +4,11 @@ What a run's checkpoint holds is :class:`cnnum.evolve.state.RunState`."""
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from .. import fileio
 from ..errors import CheckpointError
 
 
@@ -32,19 +31,7 @@ def plain(obj):
 
 def write_atomic(path, text: str) -> None:
     """Write via a temporary file in the same folder and os.replace (all or nothing)."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.chmod(tmp, 0o644)                 # mkstemp's 0600 would survive os.replace
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    fileio.write_atomic(path, text)
 
 
 def save(path, data: dict) -> None:

@@ -105,12 +105,10 @@ def library_document(result: TuneResult, name: str, command: str = "") -> tuple[
 
 def write_library(result: TuneResult, path, name: str, command: str = "") -> Path:
     header, data = library_document(result, name, command)
+    from ..fileio import write_atomic
     from ..robot.files import dump_yaml
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(header + dump_yaml(data), encoding="utf-8")
-    return path
+    return write_atomic(path, header + dump_yaml(data))
 
 
 def _original_entry(name: str) -> dict:

@@ -125,8 +125,8 @@ def sweep_section(out: Path, options: dict) -> list[str]:
 
     spec = parse(yamlio.loads(DEMO_SWEEP, "<demo sweep>"))
     folder = out / "sweep"
-    if (folder / "results.csv").exists():
-        (folder / "results.csv").unlink()
+    for name in ("results.csv", "sweep.yaml"):     # the demo's sweep starts afresh each time
+        (folder / name).unlink(missing_ok=True)
     rows = run_sweep(spec, folder, workers=1, progress=False)
     plot(spec, rows, "error_rate", out / "sweep_error_rate.png")
     by_bits: dict = {}

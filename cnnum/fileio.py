@@ -41,17 +41,18 @@ def check_output_folder(path, field: str) -> Path:
     return p
 
 
-def check_resume(folder, marker: str, *, resume: bool, field: str = "--output") -> Path:
+def check_resume(folder, marker: str, *, resume: bool, field: str = "--output",
+                 error=InputError) -> Path:
     """The output folder of a resumable command: with ``resume``, it must hold ``marker``
     (the run to continue); without, it must not."""
     p = check_output_folder(folder, field)
     held = (p / marker).is_file()
     if resume and not held:
-        raise InputError(f"nothing to resume in {p} (no {marker}); run without --resume "
-                         "to start", field="--resume")
+        raise error(f"nothing to resume in {p} (no {marker}); run without --resume to "
+                    "start", field="--resume")
     if held and not resume:
-        raise InputError(f"{p} already holds a run ({marker}); pass --resume to continue "
-                         "it, or choose another folder", field=field)
+        raise error(f"{p} already holds a run ({marker}); pass --resume to continue it, "
+                    "or choose another folder", field=field)
     return p
 
 

@@ -166,5 +166,8 @@ def heatmap(summary: list[dict], columns, path, seconds: float = 20.0) -> None:
                  "episodes\n(bold: the chip a controller was evolved for)", fontsize=9)
     fig.colorbar(im, ax=ax, label="mean distance (m)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    from .fileio import replacing
+
+    with replacing(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)

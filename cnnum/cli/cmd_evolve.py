@@ -26,15 +26,17 @@ def register(sub) -> None:
     p.add_argument("--optimizer", choices=("ga", "cma"), default=None,
                    help="override the experiment's optimizer (default: the experiment's)")
     p.add_argument("--no-progress", action="store_true", help="a line per generation instead "
-                   "of a progress bar")
+                   "of a progress bar (always so when stderr is not a terminal)")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
     from dataclasses import replace
 
+    from ..errors import CheckpointError
     from ..evolve.experiment import load_experiment
-    from ..evolve.run import Run
+    from ..evolve.run import CHECKPOINT, Run
+    from ..fileio import check_resume
     from ..parallel import make_executor
 
     exp = load_experiment(args.experiment)
@@ -48,6 +50,8 @@ def run(args) -> int:
         exp = replace(exp, chip=check_chip({"name": args.chip, **keep},
                                            lambda msg, *where: SettingsError(
                                                msg, field="--chip")))
+    # before any worker starts or anything is written
+    check_resume(args.output, CHECKPOINT, resume=args.resume, error=CheckpointError)
     executor = make_executor(args.workers, args.scheduler)
     try:
         progress = not args.no_progress and sys.stderr.isatty()

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import sys
-
 from . import options
 
 
@@ -57,14 +55,15 @@ def run(args) -> int:
     columns = transfer.default_columns()
     executor = make_executor(args.workers, args.scheduler)
     try:
-        from tqdm import tqdm
+        from ..progress import progress
 
         n = sum(transfer.instances_for(col, args.instances) * args.episodes
                 for col in columns) * len(controllers)
-        with tqdm(total=n, unit="walk", disable=not sys.stderr.isatty()) as bar:
-            rows = transfer.run_matrix(controllers, columns, instances=args.instances,
-                                       episodes=args.episodes, seconds=args.seconds,
-                                       executor=executor, done=bar.update)
+        bar = progress(n, desc="transfer", unit="walks")
+        rows = transfer.run_matrix(controllers, columns, instances=args.instances,
+                                   episodes=args.episodes, seconds=args.seconds,
+                                   executor=executor, done=bar.update)
+        bar.close()
     finally:
         executor.close()
     summary = transfer.summarise(rows, controllers, columns)

@@ -117,7 +117,9 @@ def parse(doc: Located) -> Experiment:
     ga = record(GAConfig, evo.get("ga"), doc, ("evolution", "ga"))
     problem = ga.check()
     if problem:
-        raise doc.error(SettingsError, problem, "evolution", "ga")
+        key, message = problem
+        where = ("evolution", "ga", key) if key in (evo.get("ga") or {}) else ("evolution", "ga")
+        raise doc.error(SettingsError, message, *where)
     cma = record(CMAConfig, evo.get("cma"), doc, ("evolution", "cma"))
     stages = _stages(evo.get("stages"), doc, ctrl)
     chip = parse_chip(data.get("chip"), doc)

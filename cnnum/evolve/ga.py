@@ -28,15 +28,19 @@ class GAConfig:
     gene_low: float = -1.0
     gene_high: float = 1.0
 
-    def check(self) -> str | None:
+    # Each value alone (settings records check these key by key); check() relates them.
+    CHECKS = {"population": lambda v: v >= 1, "elite": lambda v: v >= 0,
+              "children": lambda v: v >= 0, "random": lambda v: v >= 0,
+              "crossover_points": lambda v: v >= 1, "mutation_rate": lambda v: 0 <= v <= 1}
+
+    def check(self) -> tuple[str, str] | None:
+        """(key, what is wrong) where the values do not fit together, else None."""
         if self.elite + self.children + self.random != self.population:
-            return "elite + children + random must equal population"
+            return "population", "elite + children + random must equal population"
         if self.elite < 2 and self.children > 0:
-            return "crossover needs an elite of at least 2"
-        if not 0 <= self.mutation_rate <= 1:
-            return "mutation_rate must be in [0, 1]"
+            return "elite", "crossover needs an elite of at least 2"
         if self.gene_low >= self.gene_high:
-            return "gene range must have low < high"
+            return "gene_low", "gene range must have low < high"
         return None
 
 

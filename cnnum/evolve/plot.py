@@ -8,6 +8,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from ..fileio import replacing  # noqa: E402
+
 
 def fitness_plot(history, path, title: str = "", reference: dict | None = None) -> None:
     stages = sorted({int(h["stage"]) for h in history})
@@ -35,7 +37,8 @@ def fitness_plot(history, path, title: str = "", reference: dict | None = None) 
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with replacing(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
 
 
@@ -57,5 +60,6 @@ def compare_plot(runs: dict, path, title: str = "best fitness against evaluation
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with replacing(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CheckpointError
+from ..fileio import check_resume, write_atomic
 from ..robot.controller import with_genes
 from ..robot.files import ControllerFile, controller_from_data, controller_to_data, dump_yaml
 from . import checkpoint, ga
@@ -83,7 +84,7 @@ class Run:
 
     # ---- public -------------------------------------------------------------------------
     def start(self, resume: bool = False) -> RunState:
-        self.dir.mkdir(parents=True, exist_ok=True)
+        check_resume(self.dir, CHECKPOINT, resume=resume, error=CheckpointError)
         ck = self.dir / CHECKPOINT
         if resume:
             state = self._resume(ck)
@@ -92,12 +93,9 @@ class Run:
                 self._finish(state)
                 return state
         else:
-            if ck.exists():
-                raise CheckpointError(f"{self.dir} already holds a run; use --resume to "
-                                      "continue it or choose another folder", file=str(ck))
             state = self._fresh()
-            (self.dir / "experiment.yaml").write_text(dump_yaml(self.exp.to_data()),
-                                                      encoding="utf-8")
+            self.dir.mkdir(exist_ok=True)
+            write_atomic(self.dir / "experiment.yaml", dump_yaml(self.exp.to_data()))
         bar = self._bar(state)
         try:
             while not state.done:
@@ -197,12 +195,12 @@ class Run:
     def _bar(self, state):
         if not self.progress:
             return None
-        from tqdm import tqdm
+        from ..progress import progress
 
         stages = range(len(self.exp.stages))
         total = sum(self.optimizer_class.evaluations(self.exp, s) for s in stages)
-        return tqdm(total=total, initial=state.evaluations, unit="eval",
-                    desc=f"evolve {self.exp.name}", dynamic_ncols=True)
+        return progress(total, initial=state.evaluations, unit="evaluations",
+                        desc=f"evolve {self.exp.name}")
 
     def _finish(self, state: RunState) -> None:
         best = state.best

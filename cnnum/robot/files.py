@@ -174,7 +174,9 @@ class ControllerFile:
         return out
 
     def save(self, path) -> None:
-        Path(path).write_text(dump_yaml(self.to_data()), encoding="utf-8")
+        from ..fileio import write_atomic
+
+        write_atomic(path, dump_yaml(self.to_data()))
 
 
 class _Dumper(yaml.SafeDumper):

@@ -29,9 +29,12 @@ def save_gif(frames, path, fps: float) -> None:
 
     if not frames:
         raise InputError("no frames to write (walk too short?)")
+    from ..fileio import replacing
+
     images = [Image.fromarray(f) for f in frames]
-    images[0].save(path, save_all=True, append_images=images[1:],
-                   duration=int(round(1000 / fps)), loop=0, optimize=False)
+    with replacing(path) as tmp:
+        images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
+                       duration=int(round(1000 / fps)), loop=0, optimize=False)
 
 
 def walk(cfile, *, seconds=None, seed=0, gif=None, fps=10.0, gui=False, dt=None) -> dict:

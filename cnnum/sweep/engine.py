@@ -9,14 +9,15 @@ finished first.
 from __future__ import annotations
 
 import csv
+import io
 import math
-import os
 from concurrent.futures import as_completed
 from pathlib import Path
 
 import yaml
 
 from ..errors import SweepError
+from ..fileio import check_resume, write_atomic
 from ..parallel import make_executor
 from .spec import SweepSpec
 from .workloads import build
@@ -40,28 +41,28 @@ def task_key(point: dict, seed: int) -> str:
 def run_sweep(spec: SweepSpec, out_dir, *, workers=None, scheduler=None, resume=False,
               progress=True) -> list[dict]:
     """Run (or finish) a sweep; returns every row, in task order."""
-    out = Path(out_dir)
+    out = check_resume(out_dir, SPEC_COPY, resume=resume, error=SweepError)
     results = out / RESULTS
-    if results.exists() and not resume:
-        raise SweepError(f"{results} exists: pass --resume to finish that sweep, or choose "
-                         "another output folder")
-    out.mkdir(parents=True, exist_ok=True)
-    _pin_spec(out / SPEC_COPY, spec, resume)
+    if resume:
+        _check_pinned(out / SPEC_COPY, spec)
     tasks = spec.tasks()
     done = _read_rows(results, spec) if resume and results.exists() else {}
     cases = len(build(spec.workload).cases())
     done = {k: rows for k, rows in done.items() if len(rows) == cases}  # complete tasks only
     pending = [(p, s) for p, s in tasks if task_key(p, s) not in done]
     spec_dict = spec.as_dict()
-    bar = _progress(len(tasks), len(tasks) - len(pending), spec.name, progress)
-    with make_executor(workers, scheduler) as pool:
+    with make_executor(workers, scheduler) as pool:   # refuses bad workers before any write
+        out.mkdir(exist_ok=True)
+        if not resume:
+            write_atomic(out / SPEC_COPY, yaml.safe_dump(spec_dict, sort_keys=False))
+        bar = _progress(len(tasks), len(tasks) - len(pending), spec.name, progress)
         futures = {pool.submit(evaluate_task, spec_dict, p, s): (p, s) for p, s in pending}
         for future in as_completed(futures):
             point, seed = futures[future]
             done[task_key(point, seed)] = [_row(spec, point, seed, r) for r in future.result()]
             _write_rows(results, spec, tasks, done)
             bar.update(1)
-    bar.close()
+        bar.close()
     _write_rows(results, spec, tasks, done)
     return [row for p, s in tasks for row in done.get(task_key(p, s), [])]
 
@@ -84,15 +85,12 @@ def columns(spec: SweepSpec, rows) -> list[str]:
 
 def _write_rows(path: Path, spec, tasks, done) -> None:
     rows = [row for p, s in tasks for row in done.get(task_key(p, s), [])]
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "w", newline="") as f:
-        writer = csv.DictWriter(f, columns(spec, rows))
-        writer.writeheader()
-        for row in rows:
-            writer.writerow({k: _cell(v) for k, v in row.items()})
-        f.flush()
-        os.fsync(f.fileno())
-    tmp.replace(path)
+    buf = io.StringIO(newline="")
+    writer = csv.DictWriter(buf, columns(spec, rows))
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: _cell(v) for k, v in row.items()})
+    write_atomic(path, buf.getvalue())
 
 
 def _cell(v):
@@ -127,21 +125,14 @@ def _parse(v: str):
         return v
 
 
-def _pin_spec(path: Path, spec: SweepSpec, resume: bool) -> None:
-    """Keep the spec beside the results; a resumed sweep must be the same sweep."""
-    text = yaml.safe_dump(spec.as_dict(), sort_keys=False)
-    if resume and path.exists():
-        if yaml.safe_load(path.read_text()) != spec.as_dict():
-            raise SweepError(f"{path} holds a different sweep: resume with the same sweep "
-                             "file, or choose another output folder")
-        return
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
+def _check_pinned(path: Path, spec: SweepSpec) -> None:
+    """A resumed sweep must be the sweep pinned beside its results."""
+    if yaml.safe_load(path.read_text()) != spec.as_dict():
+        raise SweepError(f"{path} holds a different sweep: resume with the same sweep "
+                         "file, or choose another output folder")
 
 
 def _progress(total, initial, name, enabled):
-    from tqdm import tqdm
+    from ..progress import progress
 
-    return tqdm(total=total, initial=initial, desc=name, unit="task", disable=not enabled,
-                leave=False)
+    return progress(total, initial=initial, desc=name, unit="tasks", enabled=enabled)

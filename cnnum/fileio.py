@@ -25,9 +25,10 @@ def check_output_file(path, field: str) -> Path:
     """``path`` can be written as a file: its folder exists and it is not a folder."""
     p = Path(path)
     if p.is_dir():
-        raise InputError(f"{p} is a folder; give a file name", field=field)
+        raise InputError(f"cannot write {p}: it is a folder; give a file name", field=field)
     if not _parent(p).is_dir():
-        raise InputError(f"folder does not exist: {_parent(p)}", field=field)
+        raise InputError(f"cannot write {p}: folder does not exist: {_parent(p)}",
+                         field=field)
     return p
 
 
@@ -35,9 +36,10 @@ def check_output_folder(path, field: str) -> Path:
     """``path`` can be a results folder: it is not a file and its parent exists."""
     p = Path(path)
     if p.exists() and not p.is_dir():
-        raise InputError(f"{p} is a file; give a folder", field=field)
+        raise InputError(f"cannot make the folder {p}: it is a file", field=field)
     if not p.exists() and not _parent(p).is_dir():
-        raise InputError(f"folder does not exist: {_parent(p)}", field=field)
+        raise InputError(f"cannot make the folder {p}: folder does not exist: {_parent(p)}",
+                         field=field)
     return p
 
 

@@ -13,8 +13,10 @@ from __future__ import annotations
 import multiprocessing
 import os
 import re
+import select
 import socket
 import threading
+import time
 from concurrent.futures import CancelledError, Future, InvalidStateError, as_completed
 from concurrent.futures import ProcessPoolExecutor as _Pool
 from concurrent.futures.process import BrokenProcessPool
@@ -96,7 +98,42 @@ class InlineExecutor(_Executor):
         return out
 
 
-def _single_threaded_worker():
+def _die_with(pid: int) -> None:
+    """End this worker when process ``pid`` (the one that made the pool) ends, however it
+    ends: a SIGKILLed parent runs no clean-up, and a forkserver's workers are not even its
+    children. Once the workers are gone the forkserver and the resource tracker, which
+    wait on pipes the workers hold, end too."""
+    try:
+        handle = os.pidfd_open(pid)
+    except ProcessLookupError:
+        os._exit(1)
+    except (AttributeError, OSError):    # no pidfds here: poll instead
+        handle = None
+
+    def watch():
+        if handle is not None:
+            select.select([handle], [], [])      # readable once the process has ended
+        else:
+            while _alive(pid):
+                time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="cnnum-die-with-parent", daemon=True).start()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        pass
+    return True
+
+
+def _single_threaded_worker(parent: int | None = None):
+    if parent is not None:
+        _die_with(parent)
     # One worker process per core: numba's own threads in each would oversubscribe.
     # The variable covers what the task imports later; importing cnnum (which unpickling
     # this function did) already read it, so numba is told directly too.
@@ -139,7 +176,7 @@ class PoolExecutor(_Executor):
         method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() \
             else "spawn"
         return _Pool(self.workers, mp_context=multiprocessing.get_context(method),
-                     initializer=_single_threaded_worker)
+                     initializer=_single_threaded_worker, initargs=(os.getpid(),))
 
     def submit(self, fn, *args, **kwargs) -> Future:
         outer = _running()

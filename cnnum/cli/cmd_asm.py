@@ -35,14 +35,18 @@ def report_assembly_error(command: str, exc: AssemblyError) -> int:
 def main(args) -> int:
     from pathlib import Path
 
+    from ..fileio import check_output_file, write_atomic
+
+    out = Path(args.output) if args.output else Path(args.source).with_suffix(".cnnb")
+    check_output_file(out, "--output")
     backend = backend_from_args(args)
     try:
         program = assemble_file(args.source, chip=backend)
     except AssemblyError as exc:
         return report_assembly_error("asm", exc)
-    out = Path(args.output) if args.output else Path(args.source).with_suffix(".cnnb")
-    program.save(out, symbols=not args.strip)
-    size = len(program.to_bytes(symbols=not args.strip))
+    blob = program.to_bytes(symbols=not args.strip)
+    write_atomic(out, blob)
+    size = len(blob)
     print(f"{out}: {len(program.code)} instructions, {len(program.templates)} templates, "
           f"{len(program.pool)} constants, {size} bytes, target {program.target} "
           f"v{program.target_version} ({program.coef_format})")

@@ -31,8 +31,10 @@ def run(args) -> int:
 
     from .. import backends
     from ..compile import CompileWarning, compile_controller
+    from ..fileio import check_output_file, write_atomic
     from ..robot import load_controller_file
 
+    out = check_output_file(args.output, "--output")
     cfile = load_controller_file(args.controller)
     chip = backends.get(args.chip, overrides=args.chip_set or None)
     with warnings.catch_warnings(record=True) as caught:
@@ -41,11 +43,7 @@ def run(args) -> int:
                                source_name=Path(args.controller).name)
     for w in caught:
         print(f"warning: {w.message}")
-    out = Path(args.output)
-    if out.suffix == ".cnnb":
-        c.program.save(out)
-    else:
-        out.write_text(c.source)
+    write_atomic(out, c.program.to_bytes() if out.suffix == ".cnnb" else c.source)
     report = c.report()
     print(report.splitlines()[0] if args.quiet else report)
     print(f"wrote {out}")

@@ -20,11 +20,14 @@ def main(args) -> int:
     from pathlib import Path
 
     from ..errors import InputError
+    from ..fileio import check_output_file, write_atomic
 
+    if args.output:
+        check_output_file(args.output, "--output")
     text = disassemble(read_image(args.image), origin=Path(args.image).name)
     if args.output:
         try:
-            Path(args.output).write_text(text, encoding="utf-8")
+            write_atomic(args.output, text)
         except OSError as exc:
             raise InputError(f"cannot write: {exc.strerror}", file=args.output) from None
     else:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import sys
 from pathlib import Path
 
@@ -9,6 +10,7 @@ import numpy as np
 
 from .. import images
 from ..errors import AssemblyError, InputError
+from ..fileio import check_output_file, write_atomic
 from ..machine import Machine
 from ..machine.observe import Profiler, Tracer
 from . import options
@@ -78,8 +80,10 @@ def write_port_value(kind: str, path: str, value) -> None:
     if kind == "picture":
         images.write(path, value)
         return
+    buf = io.StringIO()
+    np.savetxt(buf, np.atleast_1d(np.asarray(value, dtype=float)))
     try:
-        np.savetxt(path, np.atleast_1d(np.asarray(value, dtype=float)))
+        write_atomic(path, buf.getvalue())
     except OSError as exc:
         raise InputError(f"cannot write: {exc.strerror}", file=path) from None
 
@@ -87,6 +91,9 @@ def write_port_value(kind: str, path: str, value) -> None:
 def main(args) -> int:
     from ..export import load_program
 
+    outputs = _pairs(args.outputs, "--out")
+    for path in outputs.values():
+        check_output_file(path, "--out")
     backend = backend_from_args(args)
     try:
         program = load_program(args.program, chip=backend, format=args.format)
@@ -96,15 +103,18 @@ def main(args) -> int:
         raise InputError(f"cannot read: {exc.strerror}", file=args.program) from None
     tracer = Tracer(sys.stdout) if args.trace else None
     profiler = Profiler() if args.profile else None
+    if not args.any_target and program.target not in ("any", backend.name):
+        raise InputError(f"the program was assembled for chip {program.target} "
+                         f"v{program.target_version}, not {backend.name}; reassemble it for "
+                         "this chip, or pass --any-target to run it as it is")
     machine = Machine(program, backend, max_instructions=args.max_instructions,
                       max_chip_time=args.max_chip_time, tracer=tracer, profiler=profiler,
-                      check_target=not args.any_target)
+                      check_target=False)
     kinds = {p.name: p.kind for p in program.ports}
     for name, value in _pairs(args.inputs, "--in").items():
         if name not in kinds:
             machine.bind(name, 0)   # raises: names the input ports
         machine.bind(name, read_port_value(kinds[name], value))
-    outputs = _pairs(args.outputs, "--out")
     for name in outputs:
         if kinds.get(name) is None or program.ports[program.port_index(name)].direction != "out":
             machine.output(name)   # raises: names the output ports

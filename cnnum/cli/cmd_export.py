@@ -40,12 +40,27 @@ def register(sub) -> None:
     p.set_defaults(func=main)
 
 
+def _check_output(args, module) -> None:
+    """The output path by the rule of every command, before anything is assembled: the
+    folder formats (memh without a .memh name, verilog) make a folder, the rest a file."""
+    from pathlib import Path
+
+    from ..fileio import check_output_file, check_output_folder
+
+    stem = args.name or Path(args.program).name.split(".")[0] or "program"
+    out = Path(args.output) if args.output else module.default_output(stem)
+    folder = module.NAME == "verilog" or (module.NAME == "memh" and out.suffix != ".memh")
+    (check_output_folder if folder else check_output_file)(out, "--output")
+
+
 def main(args) -> int:
     from .. import export
 
-    export.get(args.format)   # an unknown format fails before anything else
+    module = export.get(args.format)   # an unknown format fails before anything else
     if args.input_format:
         export.get(args.input_format)
+    verilog_cli.check_arguments(args)
+    _check_output(args, module)
     backend = backend_from_args(args)
     if verilog_cli.is_controller(args.program):
         return verilog_cli.main(args, backend)

@@ -30,7 +30,6 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    import math
 
     from .. import transfer
     from ..errors import InputError
@@ -38,14 +37,7 @@ def run(args) -> int:
     from ..parallel import make_executor
     from ..robot import load_controller_file
 
-    for name in ("instances", "episodes"):
-        if getattr(args, name) < 1:
-            raise InputError(f"must be at least 1, got {getattr(args, name)}",
-                             field=f"--{name}")
-    if args.seconds is not None and not (math.isfinite(args.seconds) and args.seconds > 0):
-        raise InputError(f"must be a finite number > 0, got {args.seconds}",
-                         field="--seconds")
-    out = check_output_folder(args.output, "-o")
+    out = check_output_folder(args.output, "--output")
     controllers = args.controllers or list(transfer.DEFAULT_CONTROLLERS)
     for c in controllers:                      # every file checked before any walk
         path = transfer.controller_path(c)

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ExportError
+from ..fileio import check_output_folder
 from ..isa.disasm import instruction_text, label_names
 from ..isa.image import FORMAT_VERSION
 from .common import Export, read_text, signed32_hex, write_atomic
@@ -57,7 +58,7 @@ def write(exp: Export, out: Path) -> list[Path]:
     files = paths(out)
     if Path(out).suffix != ".memh":
         try:
-            Path(out).mkdir(parents=True, exist_ok=True)
+            check_output_folder(out, "--output").mkdir(exist_ok=True)
         except OSError as exc:
             raise ExportError(f"cannot make the folder: {exc.strerror}", file=str(out)) from None
     texts = {"code": code_text(exp, files["code"].name),

@@ -20,6 +20,7 @@ from pathlib import Path
 from ... import __version__
 from ... import fixedpoint as fx
 from ...errors import ExportError
+from ...fileio import check_output_folder
 from ..common import Export, identifier, write_atomic
 from . import rtl, tools
 from .design import Design, design_from_controller, fixed_backend
@@ -37,9 +38,9 @@ def default_output(stem: str) -> Path:
 
 
 def _folder(out) -> Path:
-    out = Path(out)
+    out = check_output_folder(out, "--output")
     try:
-        out.mkdir(parents=True, exist_ok=True)
+        out.mkdir(exist_ok=True)
     except OSError as exc:
         raise ExportError(f"cannot make the folder: {exc.strerror}", file=str(out)) from None
     return out
@@ -107,11 +108,11 @@ def write_design(design: Design, vectors: Vectors, out, note: str = "",
     """The RTL, the bench, the vectors and the README of ``design`` into folder ``out``;
     ``arch``: 'parallel' (a step per clock) or 'serial' (a multiply-accumulate per clock)."""
     top = rtl.top(design, __version__, arch)
-    out = _folder(out)
     sb = design.fmt.state_bits
     n = len(vectors.sensors)
     if n == 0:
         raise ExportError("no test vectors to write (a walk of zero ticks)")
+    out = _folder(out)
     files = {
         out / "cnnum_cell.v": rtl.HEADER.format(version=__version__) + rtl.CELL,
         out / f"{design.name}.v": top,

@@ -34,6 +34,27 @@ def add_arguments(p) -> None:
                    "iCE40 SB_MAC16 DSPs (synth_ice40 -dsp, UltraPlus parts)")
 
 
+# Options of a controller's Verilog export, and the value that means "not given".
+_CONTROLLER_ONLY = {"seconds": None, "random_ticks": 0, "arch": "parallel", "check": False,
+                    "yosys": False, "dsp": False}
+
+
+def check_arguments(args) -> None:
+    """Options that would be ignored are refused: they say the user meant something else."""
+    if not is_controller(args.program):
+        for dest, unset in _CONTROLLER_ONLY.items():
+            if getattr(args, dest) != unset:
+                raise ExportError("applies only to the verilog export of a controller "
+                                  "(PROGRAM = CONTROLLER.yaml)",
+                                  field="--" + dest.replace("_", "-"))
+    if args.dsp and not args.yosys:
+        raise ExportError("needs --yosys (it chooses how Yosys maps multipliers)",
+                          field="--dsp")
+    if args.random_ticks and args.seconds is not None:
+        raise ExportError("--seconds sets a walk, --random-ticks replaces the walk: give one",
+                          field="--seconds")
+
+
 def main(args, backend) -> int:
     from .. import get
 

@@ -154,15 +154,36 @@ SECTIONS = [("templates", templates_section), ("chips", chips_section),
             ("walk", walk_section), ("sweep", sweep_section)]
 
 
-def run_demo(out, options=None, only=None) -> list[str]:
+def check(out, options: dict, only=None) -> Path:
+    """Everything the sections will need, checked before the first file is written: the
+    sections, the output folder, the tour's chip and the picture (readable, and within the
+    array of every chip the program runs on)."""
+    from . import backends, profiles
+    from .fileio import check_output_folder
+
     known = [name for name, _ in SECTIONS]
     for name in only or ():
         if name not in known:
             raise InputError(f"unknown demo section {name!r}{did_you_mean(name, known)}; "
                              f"sections: {', '.join(known)}", field="--only")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_output_folder(out, "--output")
+    backends.get(options.get("chip", "ideal"))
+    if options.get("picture"):
+        shape = images.read(options["picture"]).shape
+        for chip in DEMO_CHIPS if not only or "chips" in only else ():
+            array = profiles.load(chip).resources.array_shape
+            if array and (shape[0] > array[0] or shape[1] > array[1]):
+                raise InputError(f"picture {shape[1]}x{shape[0]} is larger than chip {chip}'s "
+                                 f"{array[1]}x{array[0]} array (the demo runs its program on "
+                                 f"{', '.join(DEMO_CHIPS)})", file=options["picture"],
+                                 field="--picture")
+    return out
+
+
+def run_demo(out, options=None, only=None) -> list[str]:
     options = options or {}
+    out = check(out, options, only)
+    out.mkdir(exist_ok=True)
     lines = []
     for name, section in SECTIONS:
         if only and name not in only:

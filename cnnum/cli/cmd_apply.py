@@ -68,7 +68,7 @@ def main(args) -> int:
     if isinstance(x0, str):  # 'input'
         x0 = picture
     if isinstance(x0, float) and not -1 <= x0 <= 1:
-        raise InputError(f"--x0 {x0:g} is outside [-1, 1]", field="--x0")
+        raise InputError(f"{args.x0} is outside [-1, 1]", field="--x0")
     started = time.perf_counter()
     result = run(template, u, x0, chip=backend_from_args(args), t_end=args.time, dt=args.dt,
                  method=args.method, tol=args.tol)

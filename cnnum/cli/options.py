@@ -24,7 +24,7 @@ def integer(minimum: int, name: str | None = None):
     def parse(text: str) -> int:
         value = _number(text, int)
         if value < minimum:
-            bound = ">= 0" if minimum == 0 else f"at least {minimum}"
+            bound = ">= 0" if minimum == 0 else f"of at least {minimum}"
             raise argparse.ArgumentTypeError(f"must be an integer {bound}, got {value}")
         return value
     parse.__name__ = name or f"integer >= {minimum}"

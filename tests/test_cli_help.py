@@ -68,3 +68,16 @@ def test_progress_off_a_terminal_is_a_few_plain_lines(monkeypatch, initial):
     assert "\r" not in err.getvalue() and 1 <= len(lines) <= 10
     assert lines[-1] == "sweep x: 40/40 tasks"
     assert all(line.startswith("sweep x: ") for line in lines)
+
+
+def test_library_parameter_names_are_told_as_the_commands_options():
+    from cnnum.cli.main import _command_parser, in_cli_words
+    from cnnum.errors import InputError, SettingsError
+
+    parser = build_parser()
+    apply = _command_parser(parser, "apply")
+    assert str(in_cli_words(InputError("must be > 0", field="t_end"), apply)) == \
+        "--time: must be > 0"
+    assert str(in_cli_words(InputError("unstable", field="dt"), apply)) == "--dt: unstable"
+    located = SettingsError("must be >= 0", file="e.yaml", line=3, field="seed")
+    assert str(in_cli_words(located, apply)) == "e.yaml:3: seed: must be >= 0"

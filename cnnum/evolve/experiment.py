@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..errors import SettingsError, did_you_mean
-from ..robot.config import Simulation, record
+from ..robot.config import Simulation, at_least, record
 from ..robot.controller import Controller
 from ..robot.files import controller_from_data, controller_to_data, parse_chip
 from ..yamlio import Located, load, loads
@@ -38,7 +38,7 @@ class CMAConfig:
     sigma0: float = 0.3
     popsize: int = 20
 
-    CHECKS = {"sigma0": lambda v: v > 0, "popsize": lambda v: v >= 2}
+    CHECKS = {"sigma0": lambda v: v > 0, "popsize": at_least(2)}
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..robot.config import at_least
 from .ask_tell import Individual, Optimizer, Population
 from .checkpoint import nan_array, plain
 
@@ -29,9 +30,9 @@ class GAConfig:
     gene_high: float = 1.0
 
     # Each value alone (settings records check these key by key); check() relates them.
-    CHECKS = {"population": lambda v: v >= 1, "elite": lambda v: v >= 0,
-              "children": lambda v: v >= 0, "random": lambda v: v >= 0,
-              "crossover_points": lambda v: v >= 1, "mutation_rate": lambda v: 0 <= v <= 1}
+    CHECKS = {"population": at_least(1), "elite": at_least(0), "children": at_least(0),
+              "random": at_least(0), "crossover_points": at_least(1),
+              "mutation_rate": at_least(0, at_most=1)}
 
     def check(self) -> tuple[str, str] | None:
         """(key, what is wrong) where the values do not fit together, else None."""

@@ -67,6 +67,14 @@ _CHECKS = {
 MOTOR_MODELS = ("v1", "v2")
 
 
+def at_least(low, *, at_most=None):
+    """A range check for a settings record's CHECKS that says what it wants."""
+    def check(v):
+        return v >= low and (at_most is None or v <= at_most)
+    check.wanted = f"in [{low}, {at_most}]" if at_most is not None else f">= {low}"
+    return check
+
+
 def record(cls, data, doc: Located | None = None, path=()):
     """Build a settings record from a mapping, checking keys, types and ranges."""
     if data is None:
@@ -82,7 +90,9 @@ def record(cls, data, doc: Located | None = None, path=()):
         out[key] = _coerce(value, default, doc, path + (key,))
         check = getattr(cls, "CHECKS", _CHECKS).get(key)
         if check and not check(out[key]):
-            raise _err(doc, path + (key,), f"value {value!r} is out of range")
+            wanted = getattr(check, "wanted", None)
+            raise _err(doc, path + (key,), f"must be {wanted}, got {value!r}" if wanted
+                       else f"value {value!r} is out of range")
     return cls(**out)
 
 

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from .. import backends
-from . import options
+from .. import argtypes, backends
 
 
 def add_chip_arguments(parser, *, seed: bool = False, default: str = "ideal") -> None:
@@ -16,7 +15,7 @@ def add_chip_arguments(parser, *, seed: bool = False, default: str = "ideal") ->
                         dest="chip_set", help="override a profile parameter, validated like "
                         "the file, e.g. --set analog.weight_mismatch=0.03 (repeatable)")
     if seed:
-        parser.add_argument("--seed", type=options.seed, default=0,
+        parser.add_argument("--seed", type=argtypes.seed, default=0,
                             help="chip instance (frozen mismatch) and noise seed")
 
 

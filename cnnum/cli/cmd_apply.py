@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import time
 
-from .. import images, library
+from .. import argtypes, images, library
 from ..api import run
 from ..errors import InputError
 from ..fileio import check_output_file
-from . import options
 from .chipargs import add_chip_arguments, backend_from_args
 
 
@@ -27,14 +26,14 @@ def register(sub) -> None:
     p.add_argument("--x0", metavar="X0", default=None,
                    help="initial state: a picture file, 'input' (a copy of the input), or a "
                    "number in [-1, 1] (default: the template's own)")
-    p.add_argument("--time", type=options.positive, default=None, metavar="TAU",
+    p.add_argument("--time", type=argtypes.positive, default=None, metavar="TAU",
                    help="run time in tau (default: the template's recommended time for "
                    "this picture size)")
-    p.add_argument("--dt", type=options.positive, default=None, help="integration step in tau "
+    p.add_argument("--dt", type=argtypes.positive, default=None, help="integration step in tau "
                    "(default: the chip's)")
     p.add_argument("--method", choices=("euler", "rk4"), default="euler",
                    help="integration method")
-    p.add_argument("--tol", type=options.positive, default=None,
+    p.add_argument("--tol", type=argtypes.positive, default=None,
                    help="stop when max |dx/dt| falls below this (then --time is the limit) "
                    "and report the settling time (default: none, run for --time)")
     add_chip_arguments(p, seed=True)

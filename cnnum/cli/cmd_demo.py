@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import time
 
+from .. import argtypes
 from ..demo import SECTIONS, run_demo
-from . import options
 
 
 def register(sub) -> None:
@@ -21,7 +21,7 @@ def register(sub) -> None:
     p.add_argument("--picture", default=None, metavar="FILE.png",
                    help="use this picture (default: the bundled programs/pictures/demo.png)")
     p.add_argument("--chip", default="ideal", help="chip for the template tour")
-    p.add_argument("--seconds", type=options.positive, default=20.0,
+    p.add_argument("--seconds", type=argtypes.positive, default=20.0,
                    help="length of the demo walks in simulated seconds")
     p.add_argument("--only", action="append", default=None, metavar="SECTION",
                    help="run only this section (repeatable): " + ", ".join(n for n, _ in SECTIONS)

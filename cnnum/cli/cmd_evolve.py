@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from . import options
+from .. import argtypes
 
 
 def register(sub) -> None:
@@ -13,10 +13,10 @@ def register(sub) -> None:
                        "generation), log.csv, fitness.png and best.yaml into RUN_DIR.")
     p.add_argument("experiment", help="experiment YAML, e.g. sim/experiments/paper_v1.yaml")
     p.add_argument("-o", "--output", required=True, metavar="RUN_DIR", help="run folder")
-    p.add_argument("--workers", type=options.workers, default=None,
+    p.add_argument("--workers", type=argtypes.workers, default=None,
                    help="local worker processes (default: all cores; 1 = in-process)")
     p.add_argument("--scheduler", metavar="ADDR", default=None,
-                   type=options.scheduler, help="a Dask scheduler address (tcp://host:port) to "
+                   type=argtypes.scheduler, help="a Dask scheduler address (tcp://host:port) to "
                    "evaluate on (default: none, local processes)")
     p.add_argument("--resume", action="store_true", help="continue a stopped run in RUN_DIR")
     p.add_argument("--chip", metavar="CHIP", default=None,

@@ -8,12 +8,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import images
+from .. import argtypes, images
 from ..errors import AssemblyError, InputError
 from ..fileio import check_output_file, write_atomic
 from ..machine import Machine
 from ..machine.observe import Profiler, Tracer
-from . import options
 from .chipargs import add_chip_arguments, backend_from_args
 from .cmd_asm import report_assembly_error
 
@@ -40,11 +39,11 @@ def register(sub) -> None:
                    help="print each instruction, its operands and the memories it changed")
     p.add_argument("--profile", action="store_true", help="print chip time per instruction "
                    "from the chip's timing model, the total and the frames per second")
-    p.add_argument("--ticks", type=options.count, default=1, help="control ticks (YIELDs) to run "
+    p.add_argument("--ticks", type=argtypes.count, default=1, help="control ticks (YIELDs) to run "
                    "before stopping a program that does not halt")
-    p.add_argument("--max-instructions", type=options.count, default=10_000_000,
+    p.add_argument("--max-instructions", type=argtypes.count, default=10_000_000,
                    help="instruction budget per run (to halt or to a yield)")
-    p.add_argument("--max-chip-time", type=options.positive, default=None, metavar="SECONDS",
+    p.add_argument("--max-chip-time", type=argtypes.positive, default=None, metavar="SECONDS",
                    help="chip-time budget per run (to halt or to a yield; default: none)")
     p.add_argument("--any-target", action="store_true", help="run an image assembled for "
                    "another chip (its coefficients stay at that chip's precision)")

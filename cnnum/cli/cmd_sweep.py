@@ -4,11 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .. import data
+from .. import argtypes, data
 from ..sweep import load_spec, run_sweep
 from ..sweep.report import plot, summary
 from ..sweep.workloads import build
-from . import options
 
 
 def register(sub) -> None:
@@ -25,10 +24,10 @@ def register(sub) -> None:
     p.add_argument("spec", metavar="SWEEP.yaml", help="sweep file, or the name of a bundled one")
     p.add_argument("-o", "--output", required=True, metavar="OUT_DIR",
                    help="folder for results.csv, sweep.yaml and plots/")
-    p.add_argument("--workers", type=options.workers, default=None, metavar="N",
+    p.add_argument("--workers", type=argtypes.workers, default=None, metavar="N",
                    help="local worker processes (default: one per core; 1 runs inline)")
     p.add_argument("--scheduler", default=None, metavar="ADDR",
-                   type=options.scheduler, help="run on a Dask cluster at this scheduler address "
+                   type=argtypes.scheduler, help="run on a Dask cluster at this scheduler address "
                    "instead (default: none, local processes)")
     p.add_argument("--resume", action="store_true",
                    help="finish a stopped sweep in OUT_DIR, skipping finished points")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from . import options
+from .. import argtypes
 
 
 def register(sub) -> None:
@@ -16,15 +16,15 @@ def register(sub) -> None:
     p.add_argument("--controllers", nargs="+", metavar="C", default=None,
                    help="controller files or bundled names (default: the controllers "
                    "bundled per chip and the CPG)")
-    p.add_argument("--instances", type=options.count, default=3,
+    p.add_argument("--instances", type=argtypes.count, default=3,
                    help="unseen chip instances per analog cell")
-    p.add_argument("--episodes", type=options.count, default=2,
+    p.add_argument("--episodes", type=argtypes.count, default=2,
                    help="unseen episode seeds per chip instance")
-    p.add_argument("--seconds", type=options.positive, default=None,
+    p.add_argument("--seconds", type=argtypes.positive, default=None,
                    help="walk length in seconds (default: 20)")
-    p.add_argument("--workers", type=options.workers, default=None,
+    p.add_argument("--workers", type=argtypes.workers, default=None,
                    help="local worker processes (default: all cores; 1 = in-process)")
-    p.add_argument("--scheduler", metavar="ADDR", default=None, type=options.scheduler,
+    p.add_argument("--scheduler", metavar="ADDR", default=None, type=argtypes.scheduler,
                    help="a Dask scheduler address (default: none, local processes)")
     p.set_defaults(func=run)
 

@@ -5,8 +5,7 @@ from __future__ import annotations
 import shlex
 import sys
 
-from .. import library
-from . import options
+from .. import argtypes, library
 
 
 def register(sub) -> None:
@@ -25,30 +24,30 @@ def register(sub) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[],
                    metavar="SECTION.KEY=VALUE", help="profile override for tuning (repeatable), "
                    "e.g. analog.weight_mismatch=0.1")
-    p.add_argument("--instances", type=options.count, default=8, metavar="N",
+    p.add_argument("--instances", type=argtypes.count, default=8, metavar="N",
                    help="training chip instances")
-    p.add_argument("--pictures", type=options.count, default=2, metavar="P",
+    p.add_argument("--pictures", type=argtypes.count, default=2, metavar="P",
                    help="random pictures")
-    p.add_argument("--shape", type=options.shape, default=(24, 24), metavar="HxW",
+    p.add_argument("--shape", type=argtypes.shape, default=(24, 24), metavar="HxW",
                    help="picture shape, at least 3x3 (default: 24x24)")
-    p.add_argument("--picture-seed", type=options.seed, default=0, metavar="S",
+    p.add_argument("--picture-seed", type=argtypes.seed, default=0, metavar="S",
                    help="seed of the random pictures")
-    p.add_argument("--budget", type=options.integer(2), default=120, metavar="EVALS",
+    p.add_argument("--budget", type=argtypes.integer(2), default=120, metavar="EVALS",
                    help="objective evaluations, the original's included")
-    p.add_argument("--seed", type=options.seed, default=0, help="optimiser seed")
-    p.add_argument("--sigma", type=options.positive, default=0.15,
+    p.add_argument("--seed", type=argtypes.seed, default=0, help="optimiser seed")
+    p.add_argument("--sigma", type=argtypes.positive, default=0.15,
                    help="initial step relative to each coefficient")
-    p.add_argument("--margin-weight", type=options.non_negative_number, default=0.1,
+    p.add_argument("--margin-weight", type=argtypes.non_negative_number, default=0.1,
                    metavar="W", help="weight of the margin shortfall term (0: error rate only)")
-    p.add_argument("--validate", type=options.non_negative, default=4, metavar="K",
+    p.add_argument("--validate", type=argtypes.non_negative, default=4, metavar="K",
                    help="held-out instances (seeds 0..K-1) scored before/after (0: none)")
     p.add_argument("--name", default=None, help="name of the tuned template "
                    "(default TEMPLATE_CHIP, e.g. EDGE_ACE16K)")
     p.add_argument("--library", action="append", default=[], metavar="FILE",
                    help="extra template library file (repeatable)")
-    p.add_argument("--workers", type=options.workers, default=1, metavar="N",
+    p.add_argument("--workers", type=argtypes.workers, default=1, metavar="N",
                    help="local worker processes for the candidates (default: 1, inline)")
-    p.add_argument("--scheduler", default=None, metavar="ADDR", type=options.scheduler,
+    p.add_argument("--scheduler", default=None, metavar="ADDR", type=argtypes.scheduler,
                    help="Dask scheduler address (default: none, local processes)")
     p.add_argument("-o", "--output", required=True, metavar="tuned.yaml",
                    help="the template library file to write")

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import sys
 
-from . import options
+from .. import argtypes
 
 
 def register(sub) -> None:
@@ -22,19 +22,19 @@ def register(sub) -> None:
     p.add_argument("controller", nargs="?", default=None,
                    help="controller YAML, or a program from cnnum compile (.cnnasm, .cnnb); "
                    "default: the controller bundled for --chip")
-    p.add_argument("--seconds", type=options.positive, default=None,
+    p.add_argument("--seconds", type=argtypes.positive, default=None,
                    help="seconds to walk after settling (default: the file's, 20)")
-    p.add_argument("--seed", type=options.seed, default=None,
+    p.add_argument("--seed", type=argtypes.seed, default=None,
                    help="controller YAML: the episode seed (initial CNN states; default: "
                    "the file's); program: the chip instance")
-    p.add_argument("--chip-seed", type=options.seed, default=0,
+    p.add_argument("--chip-seed", type=argtypes.seed, default=0,
                    help="controller YAML on a chip: the chip instance (mismatch, noise)")
-    p.add_argument("--dt", type=options.number(above=0, at_most=1), default=None,
+    p.add_argument("--dt", type=argtypes.number(above=0, at_most=1), default=None,
                    help="the network's integration step in tau (default: the chip's; "
                    "ideal: the controller's dt_tau or 0.01)")
     p.add_argument("--gif", metavar="F", default=None,
                    help="write an animated GIF of the walk (default: none)")
-    p.add_argument("--fps", type=options.positive, default=10.0,
+    p.add_argument("--fps", type=argtypes.positive, default=10.0,
                    help="GIF frames per second")
     p.add_argument("--gui", action="store_true", help="a PyBullet GUI window (needs a display)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")

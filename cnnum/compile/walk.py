@@ -13,7 +13,7 @@ from ..errors import InputError
 
 
 def add_arguments(p) -> None:
-    from ..cli.options import seed as _seed
+    from ..argtypes import seed as _seed
 
     p.add_argument("--chip", default=None, metavar="CHIP",
                    help="the chip model to walk on (default: the one the controller was "

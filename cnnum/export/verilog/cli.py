@@ -14,13 +14,13 @@ def is_controller(path) -> bool:
 
 
 def add_arguments(p) -> None:
-    from ...cli import options
+    from ... import argtypes
 
     g = p.add_argument_group("verilog export of a controller (PROGRAM = CONTROLLER.yaml)")
-    g.add_argument("--seconds", type=options.positive, default=None,
+    g.add_argument("--seconds", type=argtypes.positive, default=None,
                    help="length of the closed-loop walk that records the bench's vectors "
                    "(default: the file's simulation.seconds)")
-    g.add_argument("--random-ticks", type=options.non_negative, default=0, metavar="N",
+    g.add_argument("--random-ticks", type=argtypes.non_negative, default=0, metavar="N",
                    help="record N ticks of random sensor codes instead of a walk (no "
                    "PyBullet; default: 0, a walk)")
     g.add_argument("--arch", choices=("parallel", "serial"), default="parallel",

@@ -1,5 +1,5 @@
-"""Argument types shared by every command: a bad number is refused while the command line
-is parsed, in the option's own name, before anything is read or written.
+"""Command-line argument types shared by every command: a bad number is refused while the
+command line is parsed, in the option's own name, before anything is read or written.
 
 Each type is a callable for argparse's ``type=``; it raises ArgumentTypeError with a
 message that :mod:`cnnum.cli.main` prints as ``cnnum CMD: error: --opt: <message>``.
@@ -60,7 +60,7 @@ non_negative_number = number(at_least=0)  # weights where 0 switches a term off
 
 def scheduler(text: str) -> str:
     """A Dask scheduler address, checked for form here (reachability when it is used)."""
-    from ..parallel import scheduler_address_problem
+    from .parallel import scheduler_address_problem
 
     problem = scheduler_address_problem(text)
     if problem:

@@ -111,6 +111,7 @@ RESUME_AND_FILES = [
     (["export", CONTROLLER, "--chip", "castle12", "--format", "verilog", "--random-ticks",
       "3", "--dsp", "-o", "v"], ["--dsp", "--yosys"]),
     (["export", PROGRAM, "--chip", "castle12", "--seconds", "3"], ["--seconds"]),
+    (["walk", "--fps", "5"], ["--fps", "--gif"]),
     (["exec", "castle.cnnb", "--chip", "ideal", "--in", "camera=p.png"],
      ["--any-target", "!check_target"]),
 ]

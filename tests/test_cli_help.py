@@ -81,3 +81,13 @@ def test_library_parameter_names_are_told_as_the_commands_options():
     assert str(in_cli_words(InputError("unstable", field="dt"), apply)) == "--dt: unstable"
     located = SettingsError("must be >= 0", file="e.yaml", line=3, field="seed")
     assert str(in_cli_words(located, apply)) == "e.yaml:3: seed: must be >= 0"
+
+
+def test_every_number_option_goes_through_the_shared_argument_types():
+    from cnnum import argtypes
+
+    shared = {getattr(argtypes, n) for n in dir(argtypes) if callable(getattr(argtypes, n))}
+    raw = [(cmd, a.option_strings[-1]) for cmd, a, _ in _options() if a.type in (int, float)]
+    assert not raw, raw
+    typed = [a.type for _, a, _ in _options() if a.type is not None]
+    assert typed and all(t in shared or t.__module__ == argtypes.__name__ for t in typed)

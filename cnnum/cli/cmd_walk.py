@@ -34,8 +34,8 @@ def register(sub) -> None:
                    "ideal: the controller's dt_tau or 0.01)")
     p.add_argument("--gif", metavar="F", default=None,
                    help="write an animated GIF of the walk (default: none)")
-    p.add_argument("--fps", type=argtypes.positive, default=10.0,
-                   help="GIF frames per second")
+    p.add_argument("--fps", type=argtypes.positive, default=None,
+                   help="GIF frames per second, with --gif (default: 10)")
     p.add_argument("--gui", action="store_true", help="a PyBullet GUI window (needs a display)")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     from ..compile.walk import add_arguments
@@ -45,7 +45,12 @@ def register(sub) -> None:
 
 
 def check_args(args) -> None:
-    """What the option types cannot see alone: the GIF's path."""
+    """What the option types cannot see alone: the GIF's path, and --fps without a GIF."""
+    from ..errors import InputError
+
+    if args.fps is not None and not args.gif:
+        raise InputError("sets the frame rate of the GIF: give --gif too", field="--fps")
+    args.fps = args.fps or 10.0
     if args.gif:
         from ..fileio import check_output_file
 

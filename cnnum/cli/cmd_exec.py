@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-import argparse
+import io
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from .. import images
+from .. import argtypes, images
 from ..errors import AssemblyError, InputError
+from ..fileio import check_output_file, write_atomic
 from ..machine import Machine
 from ..machine.observe import Profiler, Tracer
 from .chipargs import add_chip_arguments, backend_from_args
@@ -21,12 +22,12 @@ def register(sub) -> None:
         "exec", help="run a CNN-UM program (.cnnasm or .cnnb) on a chip model",
         description="Run a program on a chip model. Picture ports take PNG files; vector "
         "ports take comma-separated numbers or a text file of numbers. A program that "
-        "YIELDs runs --ticks control ticks (inputs stay bound).",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        "YIELDs runs --ticks control ticks (inputs stay bound).")
     p.add_argument("program", metavar="PROG", help="program source (.cnnasm) or image (.cnnb, "
                    "or an exported .hex, .memh (or memh folder), .h or .json)")
     p.add_argument("--format", default=None, metavar="FORMAT", help="format of PROG when its "
-                   "suffix does not say: cnnb, ihex, memh, c or json (see cnnum export)")
+                   "suffix does not say: cnnb, ihex, memh, c or json (see cnnum export; default: "
+                   "from the suffix)")
     add_chip_arguments(p, seed=True)
     p.add_argument("--in", dest="inputs", action="append", default=[], metavar="NAME=FILE",
                    help="bind an input port: NAME=picture.png, NAME=v1,v2,... or "
@@ -38,12 +39,12 @@ def register(sub) -> None:
                    help="print each instruction, its operands and the memories it changed")
     p.add_argument("--profile", action="store_true", help="print chip time per instruction "
                    "from the chip's timing model, the total and the frames per second")
-    p.add_argument("--ticks", type=int, default=1, help="control ticks (YIELDs) to run "
+    p.add_argument("--ticks", type=argtypes.count, default=1, help="control ticks (YIELDs) to run "
                    "before stopping a program that does not halt")
-    p.add_argument("--max-instructions", type=int, default=10_000_000,
+    p.add_argument("--max-instructions", type=argtypes.count, default=10_000_000,
                    help="instruction budget per run (to halt or to a yield)")
-    p.add_argument("--max-chip-time", type=float, default=None, metavar="SECONDS",
-                   help="chip-time budget per run (to halt or to a yield)")
+    p.add_argument("--max-chip-time", type=argtypes.positive, default=None, metavar="SECONDS",
+                   help="chip-time budget per run (to halt or to a yield; default: none)")
     p.add_argument("--any-target", action="store_true", help="run an image assembled for "
                    "another chip (its coefficients stay at that chip's precision)")
     p.set_defaults(func=main)
@@ -78,8 +79,10 @@ def write_port_value(kind: str, path: str, value) -> None:
     if kind == "picture":
         images.write(path, value)
         return
+    buf = io.StringIO()
+    np.savetxt(buf, np.atleast_1d(np.asarray(value, dtype=float)))
     try:
-        np.savetxt(path, np.atleast_1d(np.asarray(value, dtype=float)))
+        write_atomic(path, buf.getvalue())
     except OSError as exc:
         raise InputError(f"cannot write: {exc.strerror}", file=path) from None
 
@@ -87,6 +90,9 @@ def write_port_value(kind: str, path: str, value) -> None:
 def main(args) -> int:
     from ..export import load_program
 
+    outputs = _pairs(args.outputs, "--out")
+    for path in outputs.values():
+        check_output_file(path, "--out")
     backend = backend_from_args(args)
     try:
         program = load_program(args.program, chip=backend, format=args.format)
@@ -96,15 +102,18 @@ def main(args) -> int:
         raise InputError(f"cannot read: {exc.strerror}", file=args.program) from None
     tracer = Tracer(sys.stdout) if args.trace else None
     profiler = Profiler() if args.profile else None
+    if not args.any_target and program.target not in ("any", backend.name):
+        raise InputError(f"the program was assembled for chip {program.target} "
+                         f"v{program.target_version}, not {backend.name}; reassemble it for "
+                         "this chip, or pass --any-target to run it as it is")
     machine = Machine(program, backend, max_instructions=args.max_instructions,
                       max_chip_time=args.max_chip_time, tracer=tracer, profiler=profiler,
-                      check_target=not args.any_target)
+                      check_target=False)
     kinds = {p.name: p.kind for p in program.ports}
     for name, value in _pairs(args.inputs, "--in").items():
         if name not in kinds:
             machine.bind(name, 0)   # raises: names the input ports
         machine.bind(name, read_port_value(kinds[name], value))
-    outputs = _pairs(args.outputs, "--out")
     for name in outputs:
         if kinds.get(name) is None or program.ports[program.port_index(name)].direction != "out":
             machine.output(name)   # raises: names the output ports

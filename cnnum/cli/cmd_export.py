@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
-
 from ..errors import AssemblyError
 from ..export.verilog import cli as verilog_cli
 from .chipargs import add_chip_arguments, backend_from_args
@@ -15,12 +13,12 @@ def register(sub) -> None:
 
     listing = "; ".join(f"{name}: {m.SUMMARY}" for name, m in FORMATS.items())
     p = sub.add_parser(
-        "export", help="export a program for hardware: image, Intel HEX, $readmemh, C, JSON",
+        "export", help="export a program for hardware: image, Intel HEX, $readmemh, C, JSON, "
+        "Verilog",
         description="Export a program for a chip. A .cnnasm source is assembled for the chip "
         "(and the manifest reports each coefficient's quantisation error); a .cnnb image "
         "must have been assembled for that chip. Formats: " + listing + ". Formats "
-        f"{', '.join(READABLE)} can be read back by 'cnnum exec'. Layouts: docs/export.md.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        f"{', '.join(READABLE)} can be read back by 'cnnum exec'. Layouts: docs/export.md.")
     p.add_argument("program", metavar="PROGRAM", help="program source (.cnnasm) or image "
                    "(.cnnb, or any exported file that holds the image)")
     add_chip_arguments(p)
@@ -33,21 +31,36 @@ def register(sub) -> None:
                    "manifest); default: the file name's stem")
     p.add_argument("--source", metavar="PROG.cnnasm", default=None,
                    help="with an image: its source, for the quantisation errors (it must "
-                   "assemble to the same image)")
+                   "assemble to the same image; default: none)")
     p.add_argument("--input-format", default=None, metavar="FORMAT",
-                   help="format of PROGRAM when its suffix does not say")
+                   help="format of PROGRAM when its suffix does not say (default: from the suffix)")
     p.add_argument("--strip", action="store_true", help="leave the symbol table out of the "
                    "image")
     verilog_cli.add_arguments(p)
     p.set_defaults(func=main)
 
 
+def _check_output(args, module) -> None:
+    """The output path by the rule of every command, before anything is assembled: the
+    folder formats (memh without a .memh name, verilog) make a folder, the rest a file."""
+    from pathlib import Path
+
+    from ..fileio import check_output_file, check_output_folder
+
+    stem = args.name or Path(args.program).name.split(".")[0] or "program"
+    out = Path(args.output) if args.output else module.default_output(stem)
+    folder = module.NAME == "verilog" or (module.NAME == "memh" and out.suffix != ".memh")
+    (check_output_folder if folder else check_output_file)(out, "--output")
+
+
 def main(args) -> int:
     from .. import export
 
-    export.get(args.format)   # an unknown format fails before anything else
+    module = export.get(args.format)   # an unknown format fails before anything else
     if args.input_format:
         export.get(args.input_format)
+    verilog_cli.check_arguments(args)
+    _check_output(args, module)
     backend = backend_from_args(args)
     if verilog_cli.is_controller(args.program):
         return verilog_cli.main(args, backend)

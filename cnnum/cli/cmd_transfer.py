@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import sys
+from .. import argtypes
 
 
 def register(sub) -> None:
@@ -16,19 +16,20 @@ def register(sub) -> None:
     p.add_argument("--controllers", nargs="+", metavar="C", default=None,
                    help="controller files or bundled names (default: the controllers "
                    "bundled per chip and the CPG)")
-    p.add_argument("--instances", type=int, default=3,
-                   help="unseen chip instances per analog cell (default 3)")
-    p.add_argument("--episodes", type=int, default=2,
-                   help="unseen episode seeds per chip instance (default 2)")
-    p.add_argument("--seconds", type=float, default=None, help="walk length (default 20)")
-    p.add_argument("--workers", type=int, default=None,
+    p.add_argument("--instances", type=argtypes.count, default=3,
+                   help="unseen chip instances per analog cell")
+    p.add_argument("--episodes", type=argtypes.count, default=2,
+                   help="unseen episode seeds per chip instance")
+    p.add_argument("--seconds", type=argtypes.positive, default=None,
+                   help="walk length in seconds (default: 20)")
+    p.add_argument("--workers", type=argtypes.workers, default=None,
                    help="local worker processes (default: all cores; 1 = in-process)")
-    p.add_argument("--scheduler", metavar="ADDR", default=None, help="a Dask scheduler")
+    p.add_argument("--scheduler", metavar="ADDR", default=None, type=argtypes.scheduler,
+                   help="a Dask scheduler address (default: none, local processes)")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    import math
 
     from .. import transfer
     from ..errors import InputError
@@ -36,14 +37,7 @@ def run(args) -> int:
     from ..parallel import make_executor
     from ..robot import load_controller_file
 
-    for name in ("instances", "episodes"):
-        if getattr(args, name) < 1:
-            raise InputError(f"must be at least 1, got {getattr(args, name)}",
-                             field=f"--{name}")
-    if args.seconds is not None and not (math.isfinite(args.seconds) and args.seconds > 0):
-        raise InputError(f"must be a finite number > 0, got {args.seconds}",
-                         field="--seconds")
-    out = check_output_folder(args.output, "-o")
+    out = check_output_folder(args.output, "--output")
     controllers = args.controllers or list(transfer.DEFAULT_CONTROLLERS)
     for c in controllers:                      # every file checked before any walk
         path = transfer.controller_path(c)
@@ -53,14 +47,15 @@ def run(args) -> int:
     columns = transfer.default_columns()
     executor = make_executor(args.workers, args.scheduler)
     try:
-        from tqdm import tqdm
+        from ..progress import progress
 
         n = sum(transfer.instances_for(col, args.instances) * args.episodes
                 for col in columns) * len(controllers)
-        with tqdm(total=n, unit="walk", disable=not sys.stderr.isatty()) as bar:
-            rows = transfer.run_matrix(controllers, columns, instances=args.instances,
-                                       episodes=args.episodes, seconds=args.seconds,
-                                       executor=executor, done=bar.update)
+        bar = progress(n, desc="transfer", unit="walks")
+        rows = transfer.run_matrix(controllers, columns, instances=args.instances,
+                                   episodes=args.episodes, seconds=args.seconds,
+                                   executor=executor, done=bar.update)
+        bar.close()
     finally:
         executor.close()
     summary = transfer.summarise(rows, controllers, columns)

@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..errors import SettingsError, did_you_mean
-from ..robot.config import Simulation, record
+from ..robot.config import Simulation, at_least, record
 from ..robot.controller import Controller
 from ..robot.files import controller_from_data, controller_to_data, parse_chip
 from ..yamlio import Located, load, loads
@@ -38,7 +38,7 @@ class CMAConfig:
     sigma0: float = 0.3
     popsize: int = 20
 
-    CHECKS = {"sigma0": lambda v: v > 0, "popsize": lambda v: v >= 2}
+    CHECKS = {"sigma0": lambda v: v > 0, "popsize": at_least(2)}
 
 
 @dataclass(frozen=True)
@@ -117,7 +117,9 @@ def parse(doc: Located) -> Experiment:
     ga = record(GAConfig, evo.get("ga"), doc, ("evolution", "ga"))
     problem = ga.check()
     if problem:
-        raise doc.error(SettingsError, problem, "evolution", "ga")
+        key, message = problem
+        where = ("evolution", "ga", key) if key in (evo.get("ga") or {}) else ("evolution", "ga")
+        raise doc.error(SettingsError, message, *where)
     cma = record(CMAConfig, evo.get("cma"), doc, ("evolution", "cma"))
     stages = _stages(evo.get("stages"), doc, ctrl)
     chip = parse_chip(data.get("chip"), doc)

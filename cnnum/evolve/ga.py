@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..robot.config import at_least
 from .ask_tell import Individual, Optimizer, Population
 from .checkpoint import nan_array, plain
 
@@ -28,15 +29,19 @@ class GAConfig:
     gene_low: float = -1.0
     gene_high: float = 1.0
 
-    def check(self) -> str | None:
+    # Each value alone (settings records check these key by key); check() relates them.
+    CHECKS = {"population": at_least(1), "elite": at_least(0), "children": at_least(0),
+              "random": at_least(0), "crossover_points": at_least(1),
+              "mutation_rate": at_least(0, at_most=1)}
+
+    def check(self) -> tuple[str, str] | None:
+        """(key, what is wrong) where the values do not fit together, else None."""
         if self.elite + self.children + self.random != self.population:
-            return "elite + children + random must equal population"
+            return "population", "elite + children + random must equal population"
         if self.elite < 2 and self.children > 0:
-            return "crossover needs an elite of at least 2"
-        if not 0 <= self.mutation_rate <= 1:
-            return "mutation_rate must be in [0, 1]"
+            return "elite", "crossover needs an elite of at least 2"
         if self.gene_low >= self.gene_high:
-            return "gene range must have low < high"
+            return "gene_low", "gene range must have low < high"
         return None
 
 

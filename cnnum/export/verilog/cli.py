@@ -14,12 +14,15 @@ def is_controller(path) -> bool:
 
 
 def add_arguments(p) -> None:
+    from ... import argtypes
+
     g = p.add_argument_group("verilog export of a controller (PROGRAM = CONTROLLER.yaml)")
-    g.add_argument("--seconds", type=float, default=None, help="length of the closed-loop "
-                   "walk that records the bench's vectors; none: the file's "
-                   "simulation.seconds")
-    g.add_argument("--random-ticks", type=int, default=0, metavar="N", help="record N ticks "
-                   "of random sensor codes instead of a walk (no PyBullet)")
+    g.add_argument("--seconds", type=argtypes.positive, default=None,
+                   help="length of the closed-loop walk that records the bench's vectors "
+                   "(default: the file's simulation.seconds)")
+    g.add_argument("--random-ticks", type=argtypes.non_negative, default=0, metavar="N",
+                   help="record N ticks of random sensor codes instead of a walk (no "
+                   "PyBullet; default: 0, a walk)")
     g.add_argument("--arch", choices=("parallel", "serial"), default="parallel",
                    help="parallel: one Euler step of every cell per clock; serial: one "
                    "multiply-accumulate per clock (18 per cell), far smaller")
@@ -29,6 +32,27 @@ def add_arguments(p) -> None:
                    "(generic cells; iCE40 LUTs, flip-flops, carries, DSPs)")
     g.add_argument("--dsp", action="store_true", help="with --yosys: map multipliers to "
                    "iCE40 SB_MAC16 DSPs (synth_ice40 -dsp, UltraPlus parts)")
+
+
+# Options of a controller's Verilog export, and the value that means "not given".
+_CONTROLLER_ONLY = {"seconds": None, "random_ticks": 0, "arch": "parallel", "check": False,
+                    "yosys": False, "dsp": False}
+
+
+def check_arguments(args) -> None:
+    """Options that would be ignored are refused: they say the user meant something else."""
+    if not is_controller(args.program):
+        for dest, unset in _CONTROLLER_ONLY.items():
+            if getattr(args, dest) != unset:
+                raise ExportError("applies only to the verilog export of a controller "
+                                  "(PROGRAM = CONTROLLER.yaml)",
+                                  field="--" + dest.replace("_", "-"))
+    if args.dsp and not args.yosys:
+        raise ExportError("needs --yosys (it chooses how Yosys maps multipliers)",
+                          field="--dsp")
+    if args.random_ticks and args.seconds is not None:
+        raise ExportError("--seconds sets a walk, --random-ticks replaces the walk: give one",
+                          field="--seconds")
 
 
 def main(args, backend) -> int:

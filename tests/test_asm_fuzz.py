@@ -150,7 +150,7 @@ def test_resealed_damage_long(blob):
 HEADER = (".port pin in picture\n.port vin in vector\n.port pout out picture\n"
           ".port vout out vector\n.template T\n  A: 1\n.end\n.template U\n  A: 2\n  B: 0.5\n.end\n"
           ".network net\n  one: T\n  two: U <- one\n.end\nfirst:\n")
-PORTS = {"IN": ["pin", "vin"], "OUT": ["pout", "vout"], "OUTR": ["pout", "vout"]}
+PORTS = {"IN": ["pin", "vin"], "OUT": ["pout", "vout"], "OUTR": ["vout"]}
 RANGES = {"time": (0.0, 1e6), "level": (-1.0, 1.0), "tol": (0.0, 2.0), "gain": (-1e3, 1e3),
           "offset": (-1e3, 1e3)}
 

@@ -16,6 +16,7 @@ from cnnum.isa.table import instruction_set
 HEAD = """.array 2 3
 .port cam in picture
 .port pic out picture
+.port act out vector
 .template T
   A: 1
 .end
@@ -43,7 +44,7 @@ LIMITS = [("lam", "lam127", "lam128", "expected lam0..lam127"),
 
 def plain(ins, op):
     if op.kind.name == "port":
-        return "cam" if ins.mnemonic == "IN" else "pic"
+        return {"IN": "cam", "OUTR": "act"}.get(ins.mnemonic, "pic")
     return PLAIN[op.kind.name]
 
 
@@ -139,7 +140,7 @@ def test_every_indexed_operand_at_its_limit_and_one_past(ins, op):
     ("JMP x", 0, 99, "label 99 is not in the table of 2"),
     ("LOADT s0, T", 1, 1, "template 1 is not in the table of 1"),
     ("LOADN s0, net", 1, 1, "network 1 is not in the table of 1"),
-    ("IN lam0, cam", 1, 2, "port 2 is not in the table of 2"),
+    ("IN lam0, cam", 1, 3, "port 3 is not in the table of 3"),
     ("IN lam0, cam", 1, 1, "port pic is an output port"),
 ])
 def test_image_check_asks_each_kind(source, field, code, message):

@@ -71,7 +71,7 @@ def check_program(program, origin: str = "<image>") -> None:
         except ImageError as exc:
             raise ImageError(f"word {address}: {exc.message}", file=origin) from None
         for op, code in zip(ins.operands, codes, strict=True):
-            problem = op.kind.rules.check(code, program, ins.mnemonic)
+            problem = op.kind.rules.check(code, program, ins.mnemonic, op)
             if problem:
                 raise ImageError(f"word {address} ({ins.mnemonic}): {problem}", file=origin)
     for name, address in program.symbols.items():

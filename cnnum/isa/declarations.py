@@ -15,13 +15,14 @@ import numpy as np
 from .. import library, yamlio
 from ..errors import CnnumError, LibraryError, did_you_mean
 from ..template import Template, TimeRule
+from . import limits
 from .image import NetworkSpec, Port
 from .lexer import NAME, NUMBER, STRING, Token
+from .names import name_problem
 from .parser import DIRECTIVES, Block, Directive, Instr, Label
 
 TEMPLATE_KEYS = ("A", "B", "z", "boundary", "model", "time")
 SINGLE = (".array", ".dt", ".tol")
-MAX_NAME = 64
 
 
 @dataclass
@@ -62,16 +63,26 @@ class FirstPass:
         return self.decl
 
     def unique(self, tok: Token, table: dict, what: str) -> bool:
-        if len(tok.text) > MAX_NAME:
-            self.diag.at(tok, f"{what} name is longer than {MAX_NAME} characters")
+        problem = name_problem(tok.text)
+        if problem:
+            self.diag.at(tok, f"{what} name {problem}")
             return False
         if tok.text in table:
             self.diag.at(tok, f"{what} {tok.text!r} is already defined")
             return False
         return True
 
+    def room(self, tok: Token, table: str, entries: dict) -> bool:
+        """Whether one more entry fits ``table`` (else reported at ``tok``)."""
+        limit, why = limits.TABLES[table]
+        if len(entries) < limit:
+            return True
+        self.diag.at(tok, f"too many {table}: an image holds at most {limit} {table} ({why})")
+        return False
+
     def label(self, tok: Token) -> None:
-        if self.unique(tok, self.decl.labels, "label"):
+        if self.unique(tok, self.decl.labels, "label") and self.room(tok, "labels",
+                                                                     self.decl.labels):
             self.decl.labels[tok.text] = len(self.decl.instructions)
 
     def block(self, b: Block) -> None:
@@ -79,7 +90,8 @@ class FirstPass:
         if kind == ".network":
             self.network_blocks.append(b)
             return
-        if not self.unique(b.name, self.decl.templates, "template"):
+        if not self.unique(b.name, self.decl.templates, "template") \
+                or not self.room(b.name, "templates", self.decl.templates):
             return
         t = template_from_block(b, self.diag)
         if t is not None:
@@ -125,7 +137,8 @@ class FirstPass:
             return
         for tok in names:
             t = self.lookup_library(tok)
-            if t is not None and self.unique(tok, self.decl.templates, "template"):
+            if t is not None and self.unique(tok, self.decl.templates, "template") \
+                    and self.room(tok, "templates", self.decl.templates):
                 self.decl.templates[tok.text] = (t.replace(name=tok.text), tok)
 
     def lookup_library(self, tok: Token) -> Template | None:
@@ -184,19 +197,20 @@ class FirstPass:
             self.diag.at(a[0] if a else d.name,
                          "expected '.port NAME in|out picture|vector'")
             return
-        if len(self.decl.ports) >= 255:
-            self.diag.at(a[0], "too many ports (at most 255)")
-        elif self.unique(a[0], self.decl.ports, "port"):
+        if self.unique(a[0], self.decl.ports, "port") and self.room(a[0], "ports",
+                                                                      self.decl.ports):
             port = Port(a[0].text, a[1].text.lower(), a[2].text.lower())
             self.decl.ports[a[0].text] = (port, a[0])
 
     def network(self, b: Block) -> None:
-        if not self.unique(b.name, self.decl.networks, "network"):
+        if not self.unique(b.name, self.decl.networks, "network") \
+                or not self.room(b.name, "networks", self.decl.networks):
             return
         layers, names = [], {}
         for key, _rest in b.entries:
-            if len(key.text) > MAX_NAME:
-                self.diag.at(key, f"layer name is longer than {MAX_NAME} characters")
+            problem = name_problem(key.text)
+            if problem:
+                self.diag.at(key, f"layer name {problem}")
                 return
             if key.text in names:
                 self.diag.at(key, f"layer {key.text!r} is already defined")
@@ -209,8 +223,8 @@ class FirstPass:
             layers.append(layer)
         if not layers:
             self.diag.at(b.name, "a network needs at least one layer 'NAME: TEMPLATE [<- LAYER]'")
-        elif len(layers) > 254:
-            self.diag.at(b.name, "too many layers (at most 254)")
+        elif limits.over("layers", len(layers)):
+            self.diag.at(b.name, f"network {b.name.text}: {limits.over('layers', len(layers))}")
         else:
             self.decl.networks[b.name.text] = (NetworkSpec(b.name.text, tuple(layers)), b.name)
 

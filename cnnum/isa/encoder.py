@@ -9,6 +9,7 @@ once.
 from __future__ import annotations
 
 import math
+import re
 
 from ..errors import did_you_mean
 from .codec import encode
@@ -26,6 +27,7 @@ class Encoder:
         self.code: list[int] = []
         self.lines: list[int] = []
         self.uses: list[tuple[str, int, Token]] = []   # (kind, index, token) for chip checks
+        self._loaded = None   # slot -> networks LOADN puts there (built when first asked)
 
     def run(self):
         for ins in self.decl.instructions:
@@ -49,24 +51,65 @@ class Encoder:
                          f"{'s' if len(spec.operands) != 1 else ''}: {usage(spec)}")
             return None
         codes, ok = [], True
-        self.current = spec
+        self.current, self.current_operands = spec, dict(zip(
+            (op.name for op in spec.operands), st.operands, strict=True))
         for op, tok in zip(spec.operands, st.operands, strict=True):
             try:
-                codes.append(op.kind.rules.encode(self, op, self.resolve(tok)))
+                code = op.kind.rules.encode(self, op, self.resolve(tok))
+                if not op.kind.rules.signed and not 0 <= code <= op.field.mask:
+                    raise OperandError(f"code {code} does not fit the {op.field.width}-bit "
+                                       f"{op.field.name} field (0..{op.field.mask})")
+                codes.append(code)
             except OperandError as exc:
                 self.diag.at(tok, f"{spec.mnemonic} {op.name}: {exc}")
                 ok = False
         return encode(spec, codes) if ok else None
 
-    def resolve(self, tok: Token, depth: int = 0) -> Token:
+    def resolve(self, tok: Token) -> Token:
         """Follow ``.equ`` aliases (keeping the original position for errors)."""
-        alias = self.decl.equ.get(tok.text) if tok.kind == NAME else None
-        if alias is None:
-            return tok
-        if depth > 16:
-            raise OperandError(f"'.equ {tok.text}' refers to itself")
-        target = self.resolve(alias, depth + 1)
-        return Token(target.kind, target.text, tok.line, tok.col)
+        seen = []
+        target = tok
+        while target.kind == NAME and target.text in self.decl.equ:
+            if target.text in seen:
+                cycle = " -> ".join(seen[seen.index(target.text):] + [target.text])
+                raise OperandError(f"'.equ {seen[0]}' refers to itself: {cycle}")
+            seen.append(target.text)
+            target = self.decl.equ[target.text]
+        return target if target is tok else Token(target.kind, target.text, tok.line, tok.col)
+
+    # --- what a layer operand needs: the slot, and what the program loads into it ---------
+
+    def current_slot(self) -> int | None:
+        """The slot index of the instruction being encoded (None: no valid slot operand)."""
+        tok = self.current_operands.get("slot")
+        return None if tok is None else self._slot_index(tok)
+
+    def _slot_index(self, tok: Token) -> int | None:
+        try:
+            tok = self.resolve(tok)
+        except OperandError:
+            return None
+        m = re.fullmatch(r"s([0-9]+)", tok.text, re.IGNORECASE) if tok.kind == NAME else None
+        return int(m.group(1)) if m else None
+
+    def networks_in_slot(self, slot: int) -> list:
+        """The networks the program's LOADN instructions put into ``slot``, in code order."""
+        if self._loaded is None:
+            self._loaded = {}
+            for st in self.decl.instructions:
+                if st.mnemonic.text.upper() != "LOADN" or len(st.operands) != 2:
+                    continue
+                index = self._slot_index(st.operands[0])
+                try:
+                    name = self.resolve(st.operands[1]).text
+                except OperandError:
+                    continue
+                entry = self.decl.networks.get(name)
+                if index is not None and entry is not None:
+                    nets = self._loaded.setdefault(index, [])
+                    if entry[0] not in nets:
+                        nets.append(entry[0])
+        return self._loaded.get(slot, [])
 
     def constant(self, value: float) -> int:
         """The pool index of ``value`` (an exact match, signed zeros apart), added if new."""

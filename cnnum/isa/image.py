@@ -23,7 +23,6 @@ fixed-point chips (the values in :class:`Program` are then already on that grid)
 
 from __future__ import annotations
 
-import re
 import struct
 import zlib
 from dataclasses import dataclass, field
@@ -33,6 +32,8 @@ import numpy as np
 from ..boundary import Boundary
 from ..errors import CnnumError, ImageError
 from ..template import Template, TimeRule
+from . import limits
+from .names import name_problem
 
 MAGIC = b"CNNB"
 FORMAT_VERSION = 1
@@ -42,7 +43,6 @@ BOUNDARY_KINDS = ("fixed", "zero-flux", "periodic")
 MODELS = ("cy", "fsr")
 EXTENTS = TimeRule.EXTENTS
 NO_INPUT = 0xFF
-NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_.\-]*")
 assert HEADER.size == 64
 
 
@@ -112,7 +112,30 @@ class _Writer:
         self.symbols = symbols and bool(program.symbols)
         self.out = bytearray()
 
+    def check(self) -> None:
+        """What the loader would refuse is never written: table sizes and names."""
+        p = self.p
+        for table, entries in (("templates", p.templates), ("pool", p.pool),
+                               ("ports", p.ports), ("networks", p.networks),
+                               ("labels", p.symbols if self.symbols else ())):
+            problem = limits.over(table, len(entries))
+            if problem:
+                raise ImageError(f"cannot write the image: {problem}")
+        named = [(f"template {i}", t.name) for i, t in enumerate(p.templates)]
+        named += [(f"port {i}", port.name) for i, port in enumerate(p.ports)]
+        for i, net in enumerate(p.networks):
+            named += [(f"network {i}", net.name)]
+            named += [(f"network {net.name} layer {j}", name)
+                      for j, (name, _, _) in enumerate(net.layers)]
+        if self.symbols:
+            named += [(f"symbol {i}", name) for i, name in enumerate(p.symbols)]
+        for what, name in named:
+            problem = name_problem(name)
+            if problem:
+                raise ImageError(f"cannot write the image: {what}: {problem}")
+
     def bytes(self) -> bytes:
+        self.check()
         p = self.p
         h, w = p.array or (0, 0)
         self.out += HEADER.pack(
@@ -191,8 +214,9 @@ class _Reader:
             text = raw.decode("ascii")
         except UnicodeDecodeError:
             raise self.error(f"{what}: name is not ASCII") from None
-        if not NAME_RE.fullmatch(text):
-            raise self.error(f"{what}: {text!r} is not a name (letters, digits, _ . -)")
+        problem = name_problem(text)
+        if problem:
+            raise self.error(f"{what}: {problem}")
         return text
 
     def choice(self, options, what: str) -> str:
@@ -249,6 +273,10 @@ def _read(r: _Reader) -> Program:
         raise r.error(f"unknown coefficient format {coef_code} with {frac} fraction bits")
     if (h == 0) != (w == 0):
         raise r.error(f"array size {h}x{w}: both or neither must be 0")
+    for table, count in (("templates", n_t), ("pool", n_pool), ("ports", n_ports),
+                         ("networks", n_nets), ("labels", n_syms)):
+        if limits.over(table, count):
+            raise r.error(limits.over(table, count))
     if not (np.isfinite(dt) and dt >= 0 and np.isfinite(tol) and tol > 0):
         raise r.error(f"bad dt {dt!r} or settle tolerance {tol!r}")
     try:
@@ -311,7 +339,10 @@ def _read_template(r: _Reader, p: Program, i: int) -> Template:
 def _read_network(r: _Reader, i: int) -> NetworkSpec:
     name = r.string(f"network {i}")
     layers = []
-    for j in range(r.take("<B", f"network {name}")):
+    count = r.take("<B", f"network {name}")
+    if limits.over("layers", count):
+        raise r.error(f"network {name}: {limits.over('layers', count)}")
+    for j in range(count):
         lname = r.string(f"network {name} layer {j}")
         tindex, src = r.take("<BB", f"network {name} layer {lname}")
         layers.append((lname, tindex, None if src == NO_INPUT else src))

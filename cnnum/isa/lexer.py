@@ -1,7 +1,8 @@
 """Tokens of the .cnnasm language.
 
-Comments run from ``;`` or ``#`` to the end of the line. Names may start with a dot
-(directives such as ``.template``). Numbers are decimal (``-1``, ``0.25``, ``1e-3``) or
+Comments run from ``;`` or ``#`` to the end of the line. Name tokens may start with a dot
+(directives such as ``.template``; a declared name may not, see :mod:`.names`). Digits and
+letters are ASCII only. Numbers are decimal (``-1``, ``0.25``, ``1e-3``) or
 hexadecimal integers (``0x1F``). Strings are double-quoted, on one line.
 """
 
@@ -20,7 +21,7 @@ _TOKEN = re.compile(r"""
   | (?P<name>\.?[A-Za-z_][A-Za-z0-9_.\-]*)
   | (?P<string>"[^"\n]*")
   | (?P<punct><-|[,:\[\]=+*()])
-""", re.VERBOSE)
+""", re.VERBOSE | re.ASCII)   # ASCII: '٣' is not a digit here, nor 'é' a letter
 
 
 @dataclass(frozen=True)

@@ -85,8 +85,9 @@ class Kind:
         operands, for chip checks) and ``current`` (the instruction being encoded)."""
         raise NotImplementedError
 
-    def check(self, code: int, program, mnemonic: str) -> str | None:
-        """Why an image's code is invalid for instruction ``mnemonic`` (None: it is fine)."""
+    def check(self, code: int, program, mnemonic: str, op=None) -> str | None:
+        """Why an image's code is invalid for operand ``op`` of instruction ``mnemonic``
+        (None: it is fine)."""
         return None
 
     def bind(self, code: int, program):
@@ -119,7 +120,7 @@ class Indexed(Kind):
         asm.uses.append((self.name, index, tok))
         return index
 
-    def check(self, code, program, mnemonic):
+    def check(self, code, program, mnemonic, op=None):
         if code >= self.limit:   # in the bundled table's 8-bit fields, only a LAM can be
             return f"{self.title} index {code} is over {self.limit - 1}"
         return None
@@ -142,9 +143,14 @@ class LamOrConstant(Kind):
                                f"got {tok}")
         return LAM_LIMIT + asm.constant(real(tok, *CELL_RANGE, "a number"))
 
-    def check(self, code, program, mnemonic):
-        if code >= LAM_LIMIT and code - LAM_LIMIT >= len(program.pool):
+    def check(self, code, program, mnemonic, op=None):
+        if code < LAM_LIMIT:
+            return None
+        if code - LAM_LIMIT >= len(program.pool):
             return f"constant {code - LAM_LIMIT} is not in the pool of {len(program.pool)}"
+        v = program.pool[code - LAM_LIMIT]
+        if not CELL_RANGE[0] <= v <= CELL_RANGE[1]:
+            return f"constant {v:g} is outside the cell range -1..1"
         return None
 
     def bind(self, code, program):
@@ -168,10 +174,25 @@ class Number(Kind):
             return asm.constant(0.0)
         lo, hi = NUMBER_RANGES.get(op.name, CELL_RANGE)
         extra = " or auto (the template's recommended time)" if op.name == "time" else ""
-        return asm.constant(real(tok, lo, hi, f"a number{extra}"))
+        v = real(tok, lo, hi, f"a number{extra}")
+        # A time of 0 (either sign) is `auto`: one pool entry, so the round trip is exact.
+        return asm.constant(0.0 if op.name == "time" and v == 0 else v)
 
-    def check(self, code, program, mnemonic):
-        return in_table(self.name, code, min(len(program.pool), POOL_LIMIT))
+    def check(self, code, program, mnemonic, op=None):
+        problem = in_table(self.name, code, min(len(program.pool), POOL_LIMIT))
+        if problem or op is None:
+            return problem
+        return self.value_problem(program.pool[code], op.name)
+
+    @staticmethod
+    def value_problem(v: float, name: str) -> str | None:
+        """What the assembler would refuse in a number operand called ``name``."""
+        lo, hi = NUMBER_RANGES.get(name, CELL_RANGE)
+        if not lo <= v <= hi:
+            return f"{name} {v:g} is out of range; allowed {lo:g}..{hi:g}"
+        if name == "time" and v == 0 and math.copysign(1, v) < 0:
+            return "time is a negative zero (a time of 0 is written +0: auto)"
+        return None
 
     def bind(self, code, program):
         return program.pool[code]
@@ -187,7 +208,7 @@ class Bit(Kind):
             raise OperandError(f"expected 0 (white) or 1 (black), got {tok}")
         return tok.value
 
-    def check(self, code, program, mnemonic):
+    def check(self, code, program, mnemonic, op=None):
         return f"logic value {code}; allowed 0 or 1" if code > 1 else None
 
 
@@ -216,7 +237,7 @@ class Label(Kind):
         index = named(labels, tok, "label", "no labels are defined")
         return list(labels.values())[index]
 
-    def check(self, code, program, mnemonic):
+    def check(self, code, program, mnemonic, op=None):
         return in_table(self.name, code, len(program.code) + 1)   # the end is an address
 
     def format(self, code, program, op, labels=None):
@@ -234,7 +255,7 @@ class Declared(Kind):
     def encode(self, asm, op, tok):
         return named(getattr(asm.decl, self.table), tok, self.name, self.how)
 
-    def check(self, code, program, mnemonic):
+    def check(self, code, program, mnemonic, op=None):
         return in_table(self.name, code, len(getattr(program, self.table)))
 
     def bind(self, code, program):
@@ -247,6 +268,11 @@ class Declared(Kind):
 def port_direction(mnemonic: str) -> str:
     """The direction of port an instruction needs: IN reads one, the others write."""
     return "in" if mnemonic == "IN" else "out"
+
+
+def port_kind(mnemonic: str) -> str | None:
+    """The kind of port an instruction needs: OUTR appends to a vector (None: either)."""
+    return "vector" if mnemonic == "OUTR" else None
 
 
 class Port(Declared):
@@ -265,22 +291,57 @@ class Port(Declared):
             raise OperandError(f"port {port.name!r} is an {port.direction}put port; "
                                f"{mnemonic} needs an {want}put port"
                                + (f" ({', '.join(names)})" if names else ""))
+        kind = port_kind(mnemonic)
+        if kind is not None and port.kind != kind:
+            names = [n for n, (p, _) in ports.items()
+                     if p.direction == want and p.kind == kind]
+            raise OperandError(f"port {port.name!r} is a {port.kind} port; {mnemonic} appends "
+                               f"to a {kind} port" + (f" ({', '.join(names)})" if names else ""))
         return index
 
-    def check(self, code, program, mnemonic):
-        problem = super().check(code, program, mnemonic)
+    def check(self, code, program, mnemonic, op=None):
+        problem = super().check(code, program, mnemonic, op)
         port = program.ports[code] if problem is None else None
         if port is not None and port.direction != port_direction(mnemonic):
             return f"port {port.name} is an {port.direction}put port"
+        kind = port_kind(mnemonic)
+        if port is not None and kind is not None and port.kind != kind:
+            return f"port {port.name} is a {port.kind} port; {mnemonic} needs a {kind} port"
         return problem
 
 
 class Layer(Kind):
-    """A layer of the network in a slot: its index, or a name with one index everywhere."""
+    """A layer of the network in the instruction's slot: its index, or its name in the
+    network(s) the program loads into that slot (LOADN), which must agree on its index
+    (a slot no LOADN fills: a name with one index in every network)."""
 
     def encode(self, asm, op, tok):
         if tok.kind == NUMBER:
             return integer(tok, 0, LAYER_LIMIT - 1)
+        if tok.kind != NAME:
+            raise OperandError(f"expected a layer index or name, got {tok}")
+        slot = asm.current_slot()
+        if slot is None:      # the slot operand is wrong: reported at its own token
+            return 0
+        networks = asm.networks_in_slot(slot)
+        if not networks:    # no LOADN fills the slot: the name must mean one index anywhere
+            return self.anywhere(asm, tok)
+        where = {}
+        for net in networks:
+            names = [name for name, _, _ in net.layers]
+            if tok.text not in names:
+                raise OperandError(f"layer {tok.text!r} is not in network {net.name}, which "
+                                   f"LOADN puts into s{slot}; its layers: {', '.join(names)}"
+                                   f"{did_you_mean(tok.text, names)}")
+            where[net.name] = names.index(tok.text)
+        if len(set(where.values())) > 1:
+            found = ", ".join(f"{n}: {i}" for n, i in where.items())
+            raise OperandError(f"layer {tok.text!r} has different indices in the networks "
+                               f"loaded into s{slot} ({found}); give its index")
+        return where.popitem()[1]
+
+    @staticmethod
+    def anywhere(asm, tok):
         networks = [net for net, _ in asm.decl.networks.values()]
         found = {i for net in networks for i, (name, _, _) in enumerate(net.layers)
                  if name == tok.text}
@@ -288,7 +349,7 @@ class Layer(Kind):
             return found.pop()
         if found:
             raise OperandError(f"layer {tok.text!r} has different indices in different "
-                               "networks; give its index")
+                               "networks and no LOADN fills this slot; give its index")
         names = {name for net in networks for name, _, _ in net.layers}
         raise OperandError(f"expected a layer index or name, got {tok}"
                            f"{did_you_mean(tok.text, names)}")

@@ -38,6 +38,52 @@ class _Loader(yaml.SafeLoader):
     """SafeLoader that refuses duplicate keys instead of silently keeping the last."""
 
 
+# Values a document may expand to once aliases are followed: far above any bundled file
+# (the template library is a few thousand), far below what an alias bomb asks for.
+MAX_VALUES = 1_000_000
+
+
+def _check_expansion(root, file, error_cls) -> None:
+    """Refuse recursive aliases and documents whose aliases expand past MAX_VALUES,
+    counting each shared node once (linear in the document, whatever it expands to)."""
+    sizes: dict[int, int] = {}
+    active: set[int] = set()
+    stack = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        children = _children(node)
+        if done:
+            active.discard(key)
+            size = 1 + sum(sizes[id(c)] for c in children)
+            if size > MAX_VALUES:
+                raise error_cls(f"aliases expand to more than {MAX_VALUES:,} values (an alias "
+                                "bomb?)", file=file, line=node.start_mark.line + 1)
+            sizes[key] = size
+            continue
+        if key in sizes:
+            continue
+        if key in active:
+            raise error_cls("an alias refers to itself (a recursive structure)", file=file,
+                            line=node.start_mark.line + 1)
+        active.add(key)
+        stack.append((node, True))
+        for child in children:
+            if id(child) in active:
+                raise error_cls("an alias refers to itself (a recursive structure)",
+                                file=file, line=child.start_mark.line + 1)
+            if id(child) not in sizes:
+                stack.append((child, False))
+
+
+def _children(node) -> list:
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    return []
+
+
 def _convert(node, path, lines, file, error_cls, loader):
     lines.setdefault(path, node.start_mark.line + 1)
     if isinstance(node, yaml.MappingNode):
@@ -67,6 +113,8 @@ def loads(text: str, file: str = "<string>", error_cls=CnnumError) -> Located:
         line = mark.line + 1 if mark is not None else None
         problem = getattr(exc, "problem", None) or str(exc)
         raise error_cls(f"not valid YAML: {problem}", file=file, line=line) from None
+    if node is not None:
+        _check_expansion(node, file, error_cls)
     lines: dict = {}
     data = None if node is None else _convert(node, (), lines, file, error_cls, _Loader(""))
     return Located(data, file, lines)

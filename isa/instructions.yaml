@@ -136,9 +136,10 @@ instructions:
      operands: [[dst, lam, a], [src, lamc, b]], doc: "copy a LAM (or a constant) into a LAM"}
   - {mnemonic: SCALE, opcode: 0x51, group: logic, cost: logic_op,
      operands: [[dst, lam, a], [src, lam, b], [gain, num, c], [offset, num, d]],
-     doc: "dst = gain * src + offset in every cell (the cell's analog arithmetic; the chip clips to its range)"}
+     doc: "dst = gain * src + offset in every cell, saturated to [-1, 1] on every chip (the cell's analog arithmetic)"}
   - {mnemonic: ADDL,  opcode: 0x52, group: logic, cost: logic_op,
-     operands: [[dst, lam, a], [p, lamc, b], [q, lamc, c]], doc: "dst = p + q in every cell"}
+     operands: [[dst, lam, a], [p, lamc, b], [q, lamc, c]],
+     doc: "dst = p + q in every cell, saturated to [-1, 1] on every chip"}
   # --- global tests -------------------------------------------------------------------------
   - {mnemonic: TWHITE, opcode: 0x60, group: test, cost: logic_op,
      operands: [[src, llm, a]], doc: "flag = every cell of src is white (global white)"}

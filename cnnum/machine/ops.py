@@ -22,6 +22,12 @@ from .networks import network_slot
 HALT, YIELD = -1, -2   # next addresses that stop the dispatch loop: run() says which
 
 
+def saturated(values: np.ndarray) -> np.ndarray:
+    """A cell's analog arithmetic ends at the signal range [-1, 1] on every chip (then the
+    chip's memory write applies: castle12's grid, ace16k's write error)."""
+    return np.clip(values, -1.0, 1.0)
+
+
 class Operations:
     # --- chip time ---------------------------------------------------------------------
 
@@ -215,11 +221,11 @@ class Operations:
         return self.charged(pc)
 
     def op_scale(self, pc, dst, src, gain, offset):
-        self.write_lam(dst, gain * self.read_lam(src) + offset)
+        self.write_lam(dst, saturated(gain * self.read_lam(src) + offset))
         return self.charged(pc)
 
     def op_addl(self, pc, dst, p, q):
-        self.write_lam(dst, self.source(p) + self.source(q))
+        self.write_lam(dst, saturated(self.source(p) + self.source(q)))
         return self.charged(pc)
 
     # --- global tests ------------------------------------------------------------------

@@ -162,3 +162,35 @@ instructions:
   - {mnemonic: OUTR,  opcode: 0x72, group: io, cost: none,
      operands: [[port, port, a], [src, reg, b]],
      doc: "append the value of a register to an output port's vector (the values of the latest run, up to HALT or YIELD)"}
+
+# What holds for every instruction, per chip (rendered at the end of REFERENCE.md).
+semantics:
+  - title: Value ranges and clipping, per chip
+    text: |
+      A cell's signal range is [-1, 1]. Where a value can leave it, each chip does this:
+
+      | where | ideal | castle12 (fixed point) | ace16k, ace4k (analog) |
+      |---|---|---|---|
+      | `RUN`/`RUNS` output into `dst` | y = sat(x), in [-1, 1] | the FSR state, on the 12-bit grid | the FSR state, in [-1, 1] |
+      | `SCALE`, `ADDL` result | saturated to [-1, 1] | saturated to [-1, 1], then the state grid | saturated to [-1, 1], then the write error (clipped again) |
+      | a constant (`lamc`, `MOVL`) | -1..1 (the assembler's range) | on the state grid | with the write error |
+      | `IN` (the DAC) | exact: values outside [-1, 1] stay as given | on the state grid, clamped to [-1, 1] | `dac_bits` levels, clipped to [-1, 1] |
+      | `OUT` (the ADC) | exact | on the state grid | `adc_bits` levels, clipped to [-1, 1] |
+      | a LAM between writes | exact | exact (digital memory) | decays towards 0 with chip time |
+      | `NOUT` (a layer's output) | y = sat(x) | y on the state grid | y |
+
+      So the cells' arithmetic gives the same answer on every chip (1 + 1 = 1); only the
+      ideal chip's exact I/O lets a host hand it values outside [-1, 1] (a sensor that
+      overshoots, a layer's initial state), as the ideal model of `cnnum.apply` does.
+      Registers `r0`..`r255` hold integers; `SETR`/`ADDR`/`TREQ` take 24-bit immediates.
+  - title: Budgets
+    text: |
+      `Machine(max_instructions=N, max_chip_time=S)` (`cnnum exec --max-instructions`,
+      `--max-chip-time`) bound each run to `HALT` or `YIELD`. The chip-time budget is
+      checked after every instruction and inside every transient (`RUN`, `RUNS`, `NRUN`):
+      a transient runs only the steps that fit, then the run stops with one line naming the
+      instruction and its address, e.g. `at 2 (RUN s0, lam0, 0.0, lam1, 1000000.0):
+      chip-time budget of 0.001 s exhausted during the transient (stopped after 3906 of
+      5000000000 steps)`. A transient that fits is exactly the transient without a budget.
+      Every chip prices its steps (the ideal chip v3: a nominal `cell_step_s` per cell per
+      step); a budget on a chip that prices none (`ideal@2`) is refused.

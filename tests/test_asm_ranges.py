@@ -170,3 +170,63 @@ def test_a_slot_loaded_with_two_networks_needs_one_index_for_the_name():
     assert program.code
     d = one_error(NETS + "LOADN s0, one\nLOADN s0, two\nNIN s0, y, 0\nHALT\n")
     assert "different indices" in d.message
+
+
+HEAD = """.array 2 3
+.port cam in picture
+.port pic out picture
+.port act out vector
+.template T
+ A: 1
+.end
+.network net
+ one: T
+.end
+x:
+"""
+PLAIN = {"lam": "lam0", "llm": "llm0", "slot": "s0", "reg": "r0", "lamc": "lam0", "num": "0.5",
+         "bit": "1", "label": "x", "int": "0", "template": "T", "network": "net",
+         "layer": "0"}
+
+
+def number_operands():
+    from cnnum.isa.table import instruction_set
+
+    return [pytest.param(ins, op, id=f"{ins.mnemonic}-{op.name}")
+            for ins in instruction_set().instructions for op in ins.operands
+            if op.kind.name == "num"]
+
+
+@pytest.mark.parametrize("ins, op", number_operands())
+def test_every_number_operand_takes_the_range_the_reference_states(ins, op):
+    import re
+
+    from cnnum.isa import refpage
+
+    row = next(line for line in refpage.render().splitlines()
+               if line.startswith(f"| `{ins.mnemonic}` | `{op.name}` | "))
+    lo, hi = (float(v) for v in re.search(r"\| (-?[\d.]+)\.\.(-?[\d.]+)", row).groups())
+
+    def source(value):
+        ports = {"IN": "cam", "OUTR": "act"}
+        ops = [value if o is op else ports.get(ins.mnemonic, "pic") if o.kind.name == "port"
+               else PLAIN[o.kind.name] for o in ins.operands]
+        return HEAD + f"LOADN s0, net\n{ins.mnemonic} " + ", ".join(ops) + "\n"
+
+    for ok in (lo, hi):
+        assemble(source(repr(ok)))
+    step = max(abs(lo), abs(hi), 1.0) * 1e-9
+    for bad in (lo - step, hi + step):
+        d = one_error(source(repr(bad)))
+        assert "out of range" in d.message, d.message
+
+
+def test_the_reference_lists_every_operand_of_every_instruction():
+    from cnnum.isa import refpage
+    from cnnum.isa.table import instruction_set
+
+    page = refpage.render()
+    for ins in instruction_set().instructions:
+        for op in ins.operands:
+            assert f"| `{ins.mnemonic}` | `{op.name}` | " in page, (ins.mnemonic, op.name)
+    assert "## Value ranges and clipping, per chip" in page and "## Tables of a program" in page

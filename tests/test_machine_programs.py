@@ -105,10 +105,7 @@ def test_figure_reconstruction_from_marker(chip, shapes, marker):
 @pytest.mark.parametrize("chip", CHIPS)
 def test_programs_report_chip_time(chip, shapes):
     m = run("edge_corner.cnnasm", chip, camera=shapes)
-    if chip == "ideal":
-        assert m.chip_time == 0.0
-    else:
-        assert m.chip_time > 0.0
+    assert m.chip_time > 0.0      # the ideal chip too: its nominal cost per cell-step
 
 
 @pytest.mark.parametrize("chip", CHIPS)

@@ -133,7 +133,7 @@ class AnalogBackend(ChipMixin, Backend):
 
     # --- running ----------------------------------------------------------------------
 
-    def _run(self, template, u, x0, t_end, dt, method, tol) -> RunResult:
+    def _run(self, template, u, x0, t_end, dt, method, tol, max_steps=None) -> RunResult:
         require_euler(self, method)
         self.check_shape(x0.shape)
         if self.auto_io:
@@ -151,11 +151,9 @@ class AnalogBackend(ChipMixin, Backend):
         taps = np.array([divmod(t, 2 * r + 1) for t in live], dtype=np.int64).reshape(-1, 2)
         coef = np.ascontiguousarray(eff["A"][live], dtype=ft)
         x = np.ascontiguousarray(x0, dtype=ft)
-        if self.continuous:     # no step on an analog array: integrate at the sub-step
-            nsteps = max(1, int(np.ceil(t_end / self.params["substep"] - 1e-9)))
-            dt = t_end / nsteps
-        else:
-            nsteps = max(1, int(round(t_end / dt)))
+        nsteps, dt = self.plan_steps(t_end, dt)
+        if max_steps is not None:
+            nsteps = min(nsteps, max_steps)
         check_dt(template.A, dt, "euler", f"template {template.name}")
         key = np.random.SeedSequence([self.seed, _NOISE, self.runs]).generate_state(
             1, np.uint64)[0]
@@ -181,6 +179,12 @@ class AnalogBackend(ChipMixin, Backend):
         if self.continuous:
             return ContinuousAnalogNetwork(self, network, shape, dt)
         return AnalogNetwork(self, network, shape, dt)
+
+    def plan_steps(self, t_end: float, dt: float) -> tuple[int, float]:
+        if self.continuous:     # no step on an analog array: integrate at the sub-step
+            nsteps = max(1, int(np.ceil(t_end / self.params["substep"] - 1e-9)))
+            return nsteps, t_end / nsteps
+        return super().plan_steps(t_end, dt)
 
     @property
     def controller_step(self) -> float | None:

@@ -70,8 +70,12 @@ class Backend(ABC):
 
     def run(self, template: Template, u=None, x0=None, *, t_end: float | None = None,
             dt: float | None = None, method: str = "euler", tol: float | None = None,
-            shape=None) -> RunResult:
-        """Run one transient of ``template``; see :func:`cnnum.run` for the arguments."""
+            shape=None, chip_time_limit: float | None = None) -> RunResult:
+        """Run one transient of ``template``; see :func:`cnnum.run` for the arguments.
+
+        ``chip_time_limit`` (chip seconds): stop the transient after the last step that
+        fits; a transient it stops has ``counters["budget_stop"] = (steps done, steps
+        planned)``. Where the whole transient fits, the run is exactly the run without it."""
         from ..errors import InputError
 
         if method not in METHODS:
@@ -88,9 +92,34 @@ class Backend(ABC):
             raise InputError(f"settling tolerance must be a positive number, got {tol}",
                              field="tol")
         dt = self.default_dt if dt is None else float(dt)
-        result = self._run(loaded, u_arr, x0_arr, float(t_end), dt, method, tol)
+        planned, step = self.plan_steps(float(t_end), dt)
+        cap = (None if chip_time_limit is None
+               else self.steps_within(chip_time_limit, step, x0_arr.size))
+        if cap is None or cap >= planned:
+            result = self._run(loaded, u_arr, x0_arr, float(t_end), dt, method, tol)
+        else:
+            result = self._run(loaded, u_arr, x0_arr, float(t_end), dt, method, tol,
+                               max_steps=cap)
+            if result.steps >= cap and not result.settled:
+                result.counters["budget_stop"] = (result.steps, planned)
         result.chip_time = self.chip_time(result)
         return result
+
+    def plan_steps(self, t_end: float, dt: float) -> tuple[int, float]:
+        """``(steps, step)`` a transient of ``t_end`` tau at ``dt`` takes on this chip."""
+        return max(1, int(round(t_end / dt))), dt
+
+    def step_cost(self, step: float, cells: int) -> float:
+        """Chip seconds of one step of a transient (as :meth:`chip_time` prices it)."""
+        return self.timing.transient(step)
+
+    def steps_within(self, seconds: float, step: float, cells: int) -> int | None:
+        """How many steps fit ``seconds`` of chip time (at least one; None: steps cost
+        nothing on this chip, so no budget can bound them)."""
+        cost = self.step_cost(step, cells)
+        if not cost > 0:
+            return None
+        return max(1, int(max(seconds, 0.0) // cost))
 
     #: how network runs are integrated ('euler'; the ideal v2 chip: 'rk4')
     network_method = "euler"
@@ -129,8 +158,10 @@ class Backend(ABC):
 
     @abstractmethod
     def _run(self, template: Template, u: np.ndarray, x0: np.ndarray, t_end: float,
-             dt: float, method: str, tol: float | None) -> RunResult:
-        """Run with validated float64 arrays."""
+             dt: float, method: str, tol: float | None, max_steps: int | None = None
+             ) -> RunResult:
+        """Run with validated float64 arrays: the steps of :meth:`plan_steps`, or the first
+        ``max_steps`` of them (the same arithmetic: a prefix of the whole run)."""
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.name!r} seed={self.seed}>"

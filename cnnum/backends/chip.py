@@ -49,6 +49,9 @@ class ChipMixin:
         return (self.timing.transient(result.time)
                 + self.timing.iterations(result.steps, int(np.size(result.output))))
 
+    def step_cost(self, step: float, cells: int) -> float:
+        return self.timing.transient(step) + self.timing.iterations(1, cells)
+
 
 class ProfiledIdealBackend(ChipMixin, IdealBackend):
     """The ideal model carrying a profile (resources, zero-cost timing)."""
@@ -70,9 +73,9 @@ class ProfiledIdealBackend(ChipMixin, IdealBackend):
 
         return ideal_network_simulator(self, network, shape, dt)
 
-    def _run(self, template, u, x0, t_end, dt, method, tol) -> RunResult:
+    def _run(self, template, u, x0, t_end, dt, method, tol, max_steps=None) -> RunResult:
         self.check_shape(x0.shape)
-        return IdealBackend._run(self, template, u, x0, t_end, dt, method, tol)
+        return IdealBackend._run(self, template, u, x0, t_end, dt, method, tol, max_steps)
 
 
 def require_euler(backend: Backend, method: str) -> None:

@@ -61,7 +61,7 @@ class FixedBackend(ChipMixin, Backend):
                           self.coef_policy, sat, TemplateError)
         return folded
 
-    def _run(self, template, u, x0, t_end, dt, method, tol) -> RunResult:
+    def _run(self, template, u, x0, t_end, dt, method, tol, max_steps=None) -> RunResult:
         require_euler(self, method)
         self.check_shape(x0.shape)
         h = float(dt)  # no Euler stability check: the FSR clip bounds what the chip does
@@ -75,7 +75,9 @@ class FixedBackend(ChipMixin, Backend):
         bq = int(fx.quantize_state(template.boundary.value, fmt))
         g = self._input_term(folded, fx.quantize_state(u, fmt), r, template.boundary, bq)
         x = fx.quantize_state(x0, fmt)
-        nsteps = max(1, int(round(t_end / h)))
+        nsteps = self.plan_steps(t_end, h)[0]
+        if max_steps is not None:
+            nsteps = min(nsteps, max_steps)
         stop_below = 0.0 if tol is None else float(tol) * h * fmt.one
         half = (1 << (fmt.Ft - 1)) if fmt.rounding == "nearest" else 0
         lo, hi = fmt.acc_limits

@@ -30,9 +30,12 @@ class IdealBackend(Backend):
             raise InputError(f"unknown dtype {dtype!r}; allowed: float64, float32", field="dtype")
         self.dtype = DTYPES[dtype]
 
-    def _run(self, template: Template, u, x0, t_end, dt, method, tol) -> RunResult:
+    def _run(self, template: Template, u, x0, t_end, dt, method, tol,
+             max_steps=None) -> RunResult:
         check_dt(template.A, dt, method, f"template {template.name}")
-        nsteps = max(1, int(round(t_end / dt)))
+        nsteps = self.plan_steps(t_end, dt)[0]
+        if max_steps is not None:
+            nsteps = min(nsteps, max_steps)
         ft = self.dtype
         r = template.radius
         kind, value = template.boundary.code, ft(template.boundary.value)

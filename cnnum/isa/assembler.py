@@ -52,6 +52,13 @@ def assemble_file(path, chip=None, seed: int = 0) -> Program:
 
 
 def _assemble(text, file, diag, backend) -> Program:
+    nul = text.find("\0")
+    if nul >= 0:   # binary data: one error, not one per byte
+        line = text.count("\n", 0, nul) + 1
+        diag.error(line, nul - (text.rfind("\n", 0, nul) + 1) + 1,
+                   "the file holds a NUL byte: binary data, not program source (a program "
+                   "image is read by its .cnnb name or its 'CNNB' magic number)")
+        diag.raise_if_any()
     statements = parse(tokenize(text, diag), diag)
     source_path = file if not file.startswith("<") else None
     decl = FirstPass(diag, source_path).run(statements)

@@ -44,6 +44,17 @@ def _network_transient(machine, measured) -> None:
         machine.chip_time += iterations(steps, cells)
 
 
+def network_steps_within(machine, seconds: float, dt: float, cells: int) -> int | None:
+    """How many steps of a network advance fit ``seconds`` (priced as
+    ``network_transient``; at least one; None: its steps cost nothing)."""
+    timing = machine.backend.timing
+    iterations = getattr(timing, "iterations", None)
+    cost = timing.transient(dt) + (iterations(1, cells) if iterations is not None else 0.0)
+    if not cost > 0:
+        return None
+    return max(1, int(max(seconds, 0.0) // cost))
+
+
 def _io(machine, cells: int) -> None:
     machine.chip_time += machine.backend.timing.transfer(cells)
 

@@ -19,7 +19,7 @@ class Diagnostic:
         head = f"{self.file}:{self.line}:{self.col}: error: {self.message}"
         if short or not self.source:
             return head
-        text = self.source.expandtabs(1)
+        text = "".join(c if c.isprintable() else "?" for c in self.source.expandtabs(1))
         return f"{head}\n    {text}\n    {' ' * (self.col - 1)}^"
 
 

@@ -4,7 +4,8 @@ writer and loader any table longer than it."""
 
 from __future__ import annotations
 
-from .operands import LAYER_LIMIT, POOL_LIMIT
+POOL_LIMIT = 128         # constant-pool entries an 8-bit num/lamc field can reach
+LAYER_LIMIT = 254        # layer indices a layer operand may name (0..253)
 
 # table -> (most entries, why)
 TABLES = {

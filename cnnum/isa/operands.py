@@ -15,10 +15,9 @@ import re
 
 from ..errors import did_you_mean
 from .lexer import NAME, NUMBER
+from .limits import LAYER_LIMIT, POOL_LIMIT, TABLES
 
 LAM_LIMIT = 128          # lamc codes below this are LAMs, from it constants
-POOL_LIMIT = 128         # constant-pool entries an 8-bit num/lamc field can reach
-LAYER_LIMIT = 254        # layer indices a layer operand may name (0..253)
 # Ranges of number operands, by operand name (what makes sense for the machine).
 NUMBER_RANGES = {"time": (0.0, 1e6), "level": (-1.0, 1.0), "tol": (0.0, 2.0),
                  "gain": (-1e3, 1e3), "offset": (-1e3, 1e3)}
@@ -32,6 +31,11 @@ class OperandError(Exception):
 def number(v: float) -> str:
     """A float as text that reads back to exactly the same float."""
     return repr(float(v))
+
+
+def _plain(v: float) -> str:
+    """A range bound as written in a program (1000000, not 1e+06)."""
+    return str(int(v)) if float(v).is_integer() else f"{v:g}"
 
 
 def label_names(p) -> dict[int, list[str]]:
@@ -102,6 +106,10 @@ class Kind:
         """``(kind, index)`` of the chip memory or slot the code names, for chip checks."""
         return None
 
+    def allowed(self, op, mnemonic: str) -> str:
+        """What operand ``op`` of ``mnemonic`` accepts, for the reference page."""
+        return f"0..{op.field.mask}"
+
 
 class Indexed(Kind):
     """A numbered memory, slot or register, written prefix + index (``lam3``, ``s0``)."""
@@ -127,6 +135,10 @@ class Indexed(Kind):
 
     def format(self, code, program, op, labels=None):
         return f"{self.prefix}{code}"
+
+    def allowed(self, op, mnemonic):
+        chip = ", fewer where the chip has fewer" if self.on_chip else ""
+        return f"`{self.prefix}0`..`{self.prefix}{self.limit - 1}`{chip}"
 
     def memory(self, code):
         return (self.name, code) if self.on_chip else None
@@ -161,6 +173,10 @@ class LamOrConstant(Kind):
 
     def format(self, code, program, op, labels=None):
         return f"lam{code}" if code < LAM_LIMIT else number(program.pool[code - LAM_LIMIT])
+
+    def allowed(self, op, mnemonic):
+        lo, hi = CELL_RANGE
+        return f"`lam0`..`lam{LAM_LIMIT - 1}`, or a constant {lo:g}..{hi:g}"
 
     def memory(self, code):
         return ("lam", code) if code < LAM_LIMIT else None
@@ -201,6 +217,14 @@ class Number(Kind):
         v = program.pool[code]
         return "auto" if op.name == "time" and v == 0 else number(v)
 
+    def allowed(self, op, mnemonic):
+        lo, hi = (_plain(v) for v in NUMBER_RANGES.get(op.name, CELL_RANGE))
+        if op.name == "time" and mnemonic == "NRUN":
+            return f"{lo}..{hi} tau (0 or `auto`: one step)"
+        if op.name == "time":
+            return f"{lo}..{hi} tau, or `auto` (= 0, either sign: the recommended time)"
+        return f"{lo}..{hi}"
+
 
 class Bit(Kind):
     def encode(self, asm, op, tok):
@@ -210,6 +234,9 @@ class Bit(Kind):
 
     def check(self, code, program, mnemonic, op=None):
         return f"logic value {code}; allowed 0 or 1" if code > 1 else None
+
+    def allowed(self, op, mnemonic):
+        return "`0` or `1` (integers)"
 
 
 class Count(Kind):
@@ -228,6 +255,10 @@ class Int(Kind):
         half = 1 << (op.field.width - 1)
         return integer(tok, -half, half - 1) & op.field.mask
 
+    def allowed(self, op, mnemonic):
+        half = 1 << (op.field.width - 1)
+        return f"{-half}..{half - 1} (decimal or `0x` hexadecimal)"
+
 
 class Label(Kind):
     address = True
@@ -243,6 +274,9 @@ class Label(Kind):
     def format(self, code, program, op, labels=None):
         names = (labels or label_names(program)).get(code)
         return names[0] if names else f"L{code}"
+
+    def allowed(self, op, mnemonic):
+        return f"a label of the program (address 0..{op.field.mask})"
 
 
 class Declared(Kind):
@@ -263,6 +297,10 @@ class Declared(Kind):
 
     def format(self, code, program, op, labels=None):
         return getattr(program, self.table)[code].name
+
+    def allowed(self, op, mnemonic):
+        return (f"a declared {self.name} name (at most {TABLES[self.table][0]} "
+                f"{self.table} per program)")
 
 
 def port_direction(mnemonic: str) -> str:
@@ -310,6 +348,12 @@ class Port(Declared):
         return problem
 
 
+    def allowed(self, op, mnemonic):
+        kind = port_kind(mnemonic)
+        return (f"an {port_direction(mnemonic)}put{' ' + kind if kind else ''} port, by name "
+                f"or `port0`..`port{TABLES['ports'][0] - 1}` (declaration order)")
+
+
 class Layer(Kind):
     """A layer of the network in the instruction's slot: its index, or its name in the
     network(s) the program loads into that slot (LOADN), which must agree on its index
@@ -339,6 +383,10 @@ class Layer(Kind):
             raise OperandError(f"layer {tok.text!r} has different indices in the networks "
                                f"loaded into s{slot} ({found}); give its index")
         return where.popitem()[1]
+
+    def allowed(self, op, mnemonic):
+        return (f"0..{LAYER_LIMIT - 1}, or a layer name of the network LOADN puts into the "
+                "slot")
 
     @staticmethod
     def anywhere(asm, tok):

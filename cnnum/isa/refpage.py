@@ -7,6 +7,7 @@ A test compares the committed page with this output, so the page cannot go stale
 
 from __future__ import annotations
 
+from .limits import TABLES
 from .table import InstructionSet, instruction_set
 
 
@@ -45,6 +46,17 @@ def render(isa: InstructionSet | None = None) -> str:
             ops = ", ".join(f"{o.name}: {o.kind.name} ({o.field.name})" for o in ins.operands)
             out.append(f"| `0x{ins.opcode:02X}` | `{ins.signature}` | {ops or '-'} | "
                        f"{ins.cost} | {ins.doc} |")
+    out += ["", "## Operand ranges", "",
+            "What each operand accepts; the assembler refuses anything else at the operand "
+            "(file:line:col), and the image loader refuses an image that holds it.", "",
+            "| instruction | operand | accepts |", "|---|---|---|"]
+    for ins in isa.instructions:
+        out += [f"| `{ins.mnemonic}` | `{op.name}` | {op.kind.rules.allowed(op, ins.mnemonic)} |"
+                for op in ins.operands]
+    out += ["", "## Tables of a program", "", "| table | at most | why |", "|---|---|---|"]
+    out += [f"| {name} | {limit} | {why} |" for name, (limit, why) in TABLES.items()]
+    for title, text in isa.semantics:
+        out += ["", f"## {title}", "", text]
     return "\n".join(out) + "\n"
 
 

@@ -18,7 +18,8 @@ from .operands import KINDS, Kind
 KNOWN_KINDS = set(KINDS)
 KNOWN_COSTS = set(FORMULAS)
 TOP_KEYS = {"isa", "version", "word_bits", "fields", "operand_kinds", "costs", "groups",
-            "instructions"}
+            "instructions", "semantics"}
+OPTIONAL_KEYS = {"semantics"}
 INSTRUCTION_KEYS = {"mnemonic", "opcode", "group", "cost", "operands", "doc"}
 
 
@@ -75,6 +76,7 @@ class InstructionSet:
     costs: dict[str, str]
     groups: dict[str, str]
     instructions: tuple[Instruction, ...]
+    semantics: tuple[tuple[str, str], ...] = ()   # (title, text): what holds on every chip
 
     def __post_init__(self):
         object.__setattr__(self, "by_mnemonic", {i.mnemonic: i for i in self.instructions})
@@ -107,7 +109,7 @@ def build(doc: yamlio.Located) -> InstructionSet:
         if key not in TOP_KEYS:
             raise doc.error(IsaError, f"unknown key {key!r}; allowed: "
                             f"{', '.join(sorted(TOP_KEYS))}", key)
-    for key in TOP_KEYS:
+    for key in TOP_KEYS - OPTIONAL_KEYS:
         if key not in top:
             raise doc.error(IsaError, f"missing key {key!r}")
     word_bits = _int(doc, top["word_bits"], 8, 128, "word_bits")
@@ -121,7 +123,20 @@ def build(doc: yamlio.Located) -> InstructionSet:
                          for i, entry in enumerate(top["instructions"]))
     _check_unique(doc, instructions)
     return InstructionSet(str(top["isa"]), _int(doc, top["version"], 1, 65535, "version"),
-                          word_bits, fields, kinds, costs, groups, instructions)
+                          word_bits, fields, kinds, costs, groups, instructions,
+                          _semantics(doc, top.get("semantics", [])))
+
+
+def _semantics(doc, spec) -> tuple[tuple[str, str], ...]:
+    if not isinstance(spec, list):
+        raise doc.error(IsaError, "'semantics' must be a list of {title, text}", "semantics")
+    out = []
+    for i, entry in enumerate(spec):
+        if not isinstance(entry, dict) or set(entry) != {"title", "text"}:
+            raise doc.error(IsaError, "a semantics entry is {title, text}", "semantics", i)
+        out.append((_text(doc, entry["title"], "semantics", i, "title"),
+                    _text(doc, entry["text"], "semantics", i, "text").strip()))
+    return tuple(out)
 
 
 def _int(doc, value, lo, hi, *path) -> int:

@@ -19,7 +19,7 @@ from ..errors import BudgetError, CnnumError, MachineError
 from ..isa import chipcheck
 from ..isa.codec import LAM_LIMIT, decode
 from ..isa.disasm import instruction_text
-from ..isa.image import Program, read_image
+from ..isa.image import MAGIC, Program, read_image
 from .ops import HALT, YIELD, Operations
 
 MAX_CELLS = 1 << 24   # a 4096x4096 array; every LAM of it is 128 MiB of float64
@@ -27,14 +27,21 @@ STATUS = {HALT: "halt", YIELD: "yield"}
 
 
 def load_program(source, chip=None, seed: int = 0) -> Program:
-    """A Program from a Program, a ``.cnnb`` image or a ``.cnnasm`` source path."""
+    """A Program from a Program, a ``.cnnb`` image or a ``.cnnasm`` source path.
+
+    The name decides first (``*.cnnb``, the file ``.cnnb`` included, is an image, and a
+    damaged one is refused as one; ``*.cnnasm`` is source); any other name is an image if
+    it starts with the image's magic number, else source."""
     if isinstance(source, Program):
         return source
     path = Path(source)
-    with open(path, "rb") as f:
-        head = f.read(4)
-    if head == b"CNNB":
+    name = path.name.lower()
+    if name.endswith(".cnnb"):
         return read_image(path)
+    if not name.endswith(".cnnasm"):
+        with open(path, "rb") as f:
+            if f.read(4) == MAGIC:
+                return read_image(path)
     from ..isa import assemble_file
 
     return assemble_file(path, chip=chip, seed=seed)
@@ -76,6 +83,9 @@ class Machine(Operations):
         self.halted = False
         self.max_instructions = max_instructions
         self.max_chip_time = max_chip_time
+        self._budget_end = None   # chip time at which the running budget ends
+        if max_chip_time is not None:
+            self.check_budget_possible()
         self.dt = program.dt or None
         self._ports = {p.name: p for p in program.ports}
         self.tracer, self.profiler = tracer, profiler
@@ -101,6 +111,16 @@ class Machine(Operations):
         if found:
             raise MachineError("program does not fit the chip: "
                                + "; ".join(message for _, message in found))
+
+    def check_budget_possible(self) -> None:
+        """A chip-time budget on a chip whose timing model prices no transient would
+        never stop one: refused rather than silently unbounded."""
+        if self.backend.steps_within(1.0, 1.0, 1) is None:
+            name = (self.backend.profile.label if self.backend.profile is not None
+                    else self.backend.name)
+            raise MachineError(f"chip {name} charges no chip time for transients, so a "
+                               "chip-time budget cannot bound them; use a chip with a timing "
+                               "model (ideal v3 or later, castle12, ace16k)")
 
     def decode_all(self) -> list:
         ops = []
@@ -198,7 +218,7 @@ class Machine(Operations):
 
     def _run_budgeted(self) -> str:
         ops, pc, left = self._ops, self.pc, self.max_instructions
-        end = self.chip_time + self.max_chip_time
+        self._budget_end = end = self.chip_time + self.max_chip_time
         try:
             while pc >= 0 and left:
                 self.pc = pc
@@ -206,30 +226,46 @@ class Machine(Operations):
                 pc = fn(pc, *args)
                 left -= 1
                 if self.chip_time > end:
-                    raise BudgetError(f"chip-time budget of {self.max_chip_time:g} s "
-                                      f"exhausted at address {self.pc}")
-        except BudgetError:
-            raise
+                    raise BudgetError(f"chip-time budget of {self.max_chip_time:g} s exhausted")
         except CnnumError as exc:
             self.executed += self.max_instructions - left
             raise self.located(exc) from None
+        finally:
+            self._budget_end = None
         return self._stopped(pc, left)
+
+    def budget_left(self) -> float | None:
+        """Chip seconds the running instruction may still spend (None: no budget)."""
+        return None if self._budget_end is None else self._budget_end - self.chip_time
+
+    def budget_stop(self, what: str, steps: tuple[int, int]) -> None:
+        """A transient the budget stopped: the fault, after its chip time was charged."""
+        done, planned = steps
+        raise BudgetError(f"chip-time budget of {self.max_chip_time:g} s exhausted during "
+                          f"the {what} (stopped after {done} of {planned} steps)")
 
     def _stopped(self, pc: int, left: int) -> str:
         self.executed += self.max_instructions - left
         if pc >= 0:
             self.pc = pc
-            raise BudgetError(f"instruction budget of {self.max_instructions} exhausted "
-                              f"(runaway program?) at address {pc}")
+            raise self.located(BudgetError(f"instruction budget of {self.max_instructions} "
+                                           "exhausted (runaway program?)"))
         if pc == HALT:
             self.halted = True
         return STATUS[pc]
 
+    def where(self, address: int) -> str:
+        """An address and the instruction there, as faults name them."""
+        if 0 <= address < len(self.program.code):
+            return f"at {address} ({self.text(address)})"
+        return f"at {address}"
+
     def located(self, exc: CnnumError) -> MachineError:
-        where = f"at {self.pc} ({self.text(self.pc)})" if self.pc < len(self.program.code) \
-            else f"at {self.pc}"
+        """``exc`` as one line naming the faulting instruction and its address (a budget
+        fault stays a BudgetError)."""
         message = exc.message if isinstance(exc, MachineError) else str(exc)
-        return MachineError(f"{where}: {message}")
+        cls = type(exc) if isinstance(exc, MachineError) else MachineError
+        return cls(f"{self.where(self.pc)}: {message}")
 
     def run_to_halt(self, max_yields: int = 1_000_000) -> int:
         """Run through yields until HALT; returns the number of yields passed."""

@@ -63,6 +63,7 @@ class CheckedSlot:
         self.dt = dt
         self.last_steps = 0
         self.cells = 0
+        self.cut = None   # (steps done, steps asked) of an advance a step limit cut short
         self._steps = {}
 
     def layer(self, index: int) -> int:
@@ -80,11 +81,16 @@ class CheckedSlot:
     def output(self, index):
         return self.inner.output(self.layer(index))
 
-    def advance(self, time: float) -> float:
-        """Advance by ``time`` tau; returns the time actually run."""
+    def advance(self, time: float, max_steps: int | None = None) -> float:
+        """Advance by ``time`` tau, or by its first ``max_steps`` steps (a budget: then
+        ``cut`` says so); returns the time actually run."""
         steps = self._steps.get(time)
         if steps is None:
             steps = self._steps[time] = max(1, int(round(time / self.dt)))
+        self.cut = None
+        if max_steps is not None and max_steps < steps:
+            self.cut = (max_steps, steps)
+            steps = max_steps
         self.inner.advance(steps, self.dt)
         self.last_steps = steps
         return steps * self.dt

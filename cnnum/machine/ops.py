@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import MachineError
 from ..isa.codec import decode
-from ..isa.costs import FORMULAS
+from ..isa.costs import FORMULAS, network_steps_within
 from .networks import network_slot
 
 HALT, YIELD = -1, -2   # next addresses that stop the dispatch loop: run() says which
@@ -157,17 +157,25 @@ class Operations:
     def transient(self, s, u, x0, dst, time, tol):
         template = self.slot(s, "template")
         result = self.backend.run(template, self.source(u), self.source(x0),
-                                  t_end=time or None, dt=self.dt, tol=tol)
+                                  t_end=time or None, dt=self.dt, tol=tol,
+                                  chip_time_limit=self.budget_left())
         self.write_lam(dst, result.output)
         return result
 
+    def charged_transient(self, pc, result) -> int:
+        nxt = self.charged(pc, result)
+        stop = result.counters.get("budget_stop")
+        if stop is not None:
+            self.budget_stop("transient", stop)
+        return nxt
+
     def op_run(self, pc, s, u, x0, dst, time):
-        return self.charged(pc, self.transient(s, u, x0, dst, time, None))
+        return self.charged_transient(pc, self.transient(s, u, x0, dst, time, None))
 
     def op_runs(self, pc, s, u, x0, dst, time):
         result = self.transient(s, u, x0, dst, time, self.program.tol)
         self.flag = bool(result.settled)
-        return self.charged(pc, result)
+        return self.charged_transient(pc, result)
 
     def op_nin(self, pc, s, layer, src):
         self.slot(s, "network").set_input(layer, self.source(src))
@@ -179,8 +187,13 @@ class Operations:
 
     def op_nrun(self, pc, s, time):
         net = self.slot(s, "network")
-        tau = net.advance(time)
-        return self.charged(pc, (tau, net.last_steps, net.cells))
+        left = self.budget_left()
+        cap = None if left is None else network_steps_within(self, left, net.dt, net.cells)
+        tau = net.advance(time, cap)
+        nxt = self.charged(pc, (tau, net.last_steps, net.cells))
+        if net.cut is not None:
+            self.budget_stop("network run", net.cut)
+        return nxt
 
     def op_nout(self, pc, dst, s, layer):
         self.write_lam(dst, self.slot(s, "network").output(layer))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +13,7 @@ from .. import images
 from ..errors import AssemblyError, InputError
 from ..machine import Machine
 from ..machine.observe import Profiler, Tracer
+from ..machine.vcd import VcdRecorder
 from .chipargs import add_chip_arguments, backend_from_args
 from .cmd_asm import report_assembly_error
 
@@ -36,6 +38,9 @@ def register(sub) -> None:
                    "(repeatable; vector ports not named here are printed)")
     p.add_argument("--trace", action="store_true",
                    help="print each instruction, its operands and the memories it changed")
+    p.add_argument("--vcd", metavar="TRACE.vcd", default=None, help="write a value-change "
+                   "dump (GTKWave) of the program counter, registers, slots, flag and chip "
+                   "time per instruction")
     p.add_argument("--profile", action="store_true", help="print chip time per instruction "
                    "from the chip's timing model, the total and the frames per second")
     p.add_argument("--ticks", type=int, default=1, help="control ticks (YIELDs) to run "
@@ -84,6 +89,24 @@ def write_port_value(kind: str, path: str, value) -> None:
         raise InputError(f"cannot write: {exc.strerror}", file=path) from None
 
 
+@contextmanager
+def vcd_file(path):
+    """A VCD recorder writing to ``path`` (None: no recorder), closed however the run ends."""
+    if path is None:
+        yield None
+        return
+    try:
+        stream = open(path, "w", encoding="ascii")
+    except OSError as exc:
+        raise InputError(f"cannot write: {exc.strerror}", file=path) from None
+    recorder = VcdRecorder(stream)
+    try:
+        yield recorder
+    finally:
+        recorder.close()
+        stream.close()
+
+
 def main(args) -> int:
     from ..export import load_program
 
@@ -94,7 +117,12 @@ def main(args) -> int:
         return report_assembly_error("exec", exc)
     except OSError as exc:
         raise InputError(f"cannot read: {exc.strerror}", file=args.program) from None
-    tracer = Tracer(sys.stdout) if args.trace else None
+    with vcd_file(args.vcd) as vcd:
+        tracer = [Tracer(sys.stdout) if args.trace else None, vcd]
+        return run(args, backend, program, tracer)
+
+
+def run(args, backend, program, tracer) -> int:
     profiler = Profiler() if args.profile else None
     machine = Machine(program, backend, max_instructions=args.max_instructions,
                       max_chip_time=args.max_chip_time, tracer=tracer, profiler=profiler,

@@ -51,7 +51,8 @@ class Machine(Operations):
     """One program on one chip instance.
 
     ``chip``: a backend name (or Backend); ``max_instructions`` and ``max_chip_time``
-    (seconds) bound each :meth:`run`; ``stack_depth`` bounds CALL nesting. The program
+    (seconds) bound each :meth:`run`; ``stack_depth`` bounds CALL nesting; ``tracer``: a
+    recorder wrapped around every instruction (:mod:`.observe`, :mod:`.vcd`), or a list. The program
     must have been assembled for this chip, or for none (``check_target``).
     """
 
@@ -129,7 +130,8 @@ class Machine(Operations):
             handler = getattr(self, "op_" + ins.mnemonic.lower())
             args = tuple(self.operand(op, code)
                          for op, code in zip(ins.operands, codes, strict=True))
-            for wrap in (self.profiler, self.tracer):
+            tracers = self.tracer if isinstance(self.tracer, (list, tuple)) else [self.tracer]
+            for wrap in (self.profiler, *tracers):
                 if wrap is not None:
                     handler = wrap.wrap(self, address, ins, handler)
             ops.append((handler, args))

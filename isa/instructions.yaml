@@ -35,6 +35,7 @@ operand_kinds:
   bit:      {bits: 1, syntax: "0 | 1", doc: "a logic value: 1 = black, 0 = white"}
   label:    {bits: 24, syntax: "NAME", doc: "a code address (a label)"}
   int:      {bits: 24, syntax: "integer", doc: "a signed integer -8388608..8388607"}
+  truth:    {bits: 4, syntax: "0..15", doc: "a 2-input truth table: bit 2p + q is the output for inputs p, q (AND 8, OR 14, XOR 6, NAND 7, NOR 1, XNOR 9)"}
 
 # How the timing model prices an instruction (chip seconds, from the chip profile). The
 # machine charges each instruction its cost; cnnum/isa/costs.py has one formula per name.
@@ -132,6 +133,9 @@ instructions:
      operands: [[dst, llm, a], [src, llm, b]], doc: "copy an LLM"}
   - {mnemonic: FILLM, opcode: 0x46, group: logic, cost: logic_op,
      operands: [[dst, llm, a], [value, bit, b]], doc: "fill an LLM with 1 (black) or 0 (white)"}
+  - {mnemonic: LOGIC, opcode: 0x47, group: logic, cost: logic_op,
+     operands: [[dst, llm, a], [p, llm, b], [q, llm, c], [table, truth, d]],
+     doc: "dst = bit (2p + q) of table in every cell: any 2-input logic function (the local logic unit)"}
   - {mnemonic: MOVL,  opcode: 0x50, group: logic, cost: logic_op,
      operands: [[dst, lam, a], [src, lamc, b]], doc: "copy a LAM (or a constant) into a LAM"}
   - {mnemonic: SCALE, opcode: 0x51, group: logic, cost: logic_op,
@@ -140,6 +144,15 @@ instructions:
   - {mnemonic: ADDL,  opcode: 0x52, group: logic, cost: logic_op,
      operands: [[dst, lam, a], [p, lamc, b], [q, lamc, c]],
      doc: "dst = p + q in every cell, saturated to [-1, 1] on every chip"}
+  - {mnemonic: MINL,  opcode: 0x53, group: logic, cost: logic_op,
+     operands: [[dst, lam, a], [p, lamc, b], [q, lamc, c]],
+     doc: "dst = min(p, q) in every cell, saturated to [-1, 1]"}
+  - {mnemonic: MAXL,  opcode: 0x54, group: logic, cost: logic_op,
+     operands: [[dst, lam, a], [p, lamc, b], [q, lamc, c]],
+     doc: "dst = max(p, q) in every cell, saturated to [-1, 1]"}
+  - {mnemonic: ABSL,  opcode: 0x55, group: logic, cost: logic_op,
+     operands: [[dst, lam, a], [src, lamc, b]],
+     doc: "dst = abs(src) in every cell, saturated to [-1, 1]"}
   # --- global tests -------------------------------------------------------------------------
   - {mnemonic: TWHITE, opcode: 0x60, group: test, cost: logic_op,
      operands: [[src, llm, a]], doc: "flag = every cell of src is white (global white)"}

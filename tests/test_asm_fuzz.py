@@ -169,6 +169,8 @@ def operand(draw, mnemonic, op):
         return repr(draw(st.floats(lo, hi, allow_nan=False)))
     if kind == "int":
         return str(draw(st.integers(-(1 << 23), (1 << 23) - 1)))
+    if kind == "truth":
+        return str(draw(st.integers(0, 15)))
     choices = {"bit": ["0", "1"], "label": ["first", "last"], "template": ["T", "U"],
                "network": ["net"], "layer": ["0", "1", "one", "two"],
                "port": PORTS.get(mnemonic, ["pin"])}

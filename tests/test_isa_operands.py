@@ -29,7 +29,7 @@ x:
 # One valid token per kind, for the operands a test does not vary.
 PLAIN = {"lam": "lam0", "llm": "llm0", "slot": "s0", "reg": "r0", "lamc": "lam0",
          "num": "0.5", "bit": "1", "label": "x", "int": "0", "template": "T",
-         "network": "net", "layer": "0"}
+         "network": "net", "layer": "0", "truth": "6"}
 # (kind, at its limit, one past it, what the error says) for every indexed kind.
 LIMITS = [("lam", "lam127", "lam128", "expected lam0..lam127"),
           ("llm", "llm255", "llm256", "expected llm0..llm255"),
@@ -38,6 +38,7 @@ LIMITS = [("lam", "lam127", "lam128", "expected lam0..lam127"),
           ("lamc", "lam127", "lam128", "expected lam0..lam127"),
           ("layer", "253", "254", "out of range; allowed 0..253"),
           ("bit", "1", "2", "expected 0 (white) or 1 (black)"),
+          ("truth", "15", "16", "out of range; allowed 0..15"),
           ("int", "8388607", "8388608", "out of range; allowed -8388608..8388607"),
           ("int", "-8388608", "-8388609", "out of range; allowed -8388608..8388607")]
 
@@ -81,6 +82,7 @@ def test_every_kind_of_the_table_is_defined_once_and_fits_its_bits():
     ("RUN s0, lam0, lam1, lam2, auto", None),
     ("RUN s0, lam0, lam1, lam2, 0", "RUN s0, lam0, lam1, lam2, auto"),
     ("FILLM llm0, 1", None),
+    ("LOGIC llm0, llm1, llm2, 0x9", "LOGIC llm0, llm1, llm2, 9"),
     ("JMP x", None),
     ("SETR r0, -8388608", None),
     ("LOADN s1, net", None),
@@ -97,7 +99,7 @@ def test_each_kind_round_trips_through_encode_and_format(source, text):
 def test_the_round_trips_cover_every_kind():
     # kinds the round trip above writes; 'count' is defined for tables that use it
     written = {"lam", "llm", "slot", "reg", "lamc", "num", "bit", "label", "int", "template",
-               "network", "port", "layer"}
+               "network", "port", "layer", "truth"}
     assert written == set(instruction_set().kinds)
 
 
@@ -137,6 +139,7 @@ def test_every_indexed_operand_at_its_limit_and_one_past(ins, op):
     ("MOVL lam0, -0.5", 1, LAM_LIMIT + 1, "constant 1 is not in the pool of 1"),
     ("THRESH llm0, lam0, 0.25", 2, 1, "num 1 is not in the table of 1"),
     ("FILLM llm0, 1", 1, 2, "logic value 2; allowed 0 or 1"),
+    ("LOGIC llm0, llm1, llm2, 6", 3, 16, "truth table 16; allowed 0..15"),
     ("JMP x", 0, 99, "label 99 is not in the table of 2"),
     ("LOADT s0, T", 1, 1, "template 1 is not in the table of 1"),
     ("LOADN s0, net", 1, 1, "network 1 is not in the table of 1"),

@@ -52,6 +52,10 @@ EVERY = """
     MOVL lam6, -0.5
     SCALE lam7, lam6, 0.5, 0.25
     ADDL lam8, lam7, lam6
+    LOGIC llm8, llm0, llm1, 9
+    MINL lam9, lam7, lam6
+    MAXL lam10, lam7, 0.5
+    ABSL lam11, lam6
     TWHITE llm1
     TBLACK llm7
     TEQM llm0, llm1

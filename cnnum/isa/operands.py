@@ -239,6 +239,23 @@ class Bit(Kind):
         return "`0` or `1` (integers)"
 
 
+class Truth(Kind):
+    """A 2-input truth table: bit 2p + q of the code is the output for inputs p, q."""
+
+    bits = 4
+
+    def encode(self, asm, op, tok):
+        return integer(tok, 0, (1 << self.bits) - 1)
+
+    def check(self, code, program, mnemonic, op=None):
+        top = (1 << self.bits) - 1
+        return f"truth table {code}; allowed 0..{top}" if code > top else None
+
+    def allowed(self, op, mnemonic):
+        return (f"0..{(1 << self.bits) - 1}: bit 2p + q is the output (AND 8, OR 14, XOR 6, "
+                "NAND 7, NOR 1, XNOR 9)")
+
+
 class Count(Kind):
     """An unsigned integer filling its field."""
 
@@ -411,6 +428,7 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
     LamOrConstant("lamc"),
     Number("num"),
     Bit("bit"),
+    Truth("truth"),
     Count("count"),
     Int("int"),
     Label("label"),

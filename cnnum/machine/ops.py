@@ -229,6 +229,11 @@ class Operations:
     def op_fillm(self, pc, dst, value):
         return self.logic(pc, dst, np.full(self.need_shape(), bool(value)))
 
+    def op_logic(self, pc, dst, p, q, table):
+        """The local logic unit: the output for inputs (p, q) is bit 2p + q of table."""
+        index = 2 * self.read_llm(p).astype(np.uint8) + self.read_llm(q).astype(np.uint8)
+        return self.logic(pc, dst, ((table >> index) & 1).astype(bool))
+
     def op_movl(self, pc, dst, src):
         self.write_lam(dst, self.source(src))
         return self.charged(pc)
@@ -239,6 +244,18 @@ class Operations:
 
     def op_addl(self, pc, dst, p, q):
         self.write_lam(dst, saturated(self.source(p) + self.source(q)))
+        return self.charged(pc)
+
+    def op_minl(self, pc, dst, p, q):
+        self.write_lam(dst, saturated(np.minimum(self.source(p), self.source(q))))
+        return self.charged(pc)
+
+    def op_maxl(self, pc, dst, p, q):
+        self.write_lam(dst, saturated(np.maximum(self.source(p), self.source(q))))
+        return self.charged(pc)
+
+    def op_absl(self, pc, dst, src):
+        self.write_lam(dst, saturated(np.abs(self.source(src))))
         return self.charged(pc)
 
     # --- global tests ------------------------------------------------------------------

@@ -364,7 +364,6 @@ class Port(Declared):
             return f"port {port.name} is a {port.kind} port; {mnemonic} needs a {kind} port"
         return problem
 
-
     def allowed(self, op, mnemonic):
         kind = port_kind(mnemonic)
         return (f"an {port_direction(mnemonic)}put{' ' + kind if kind else ''} port, by name "

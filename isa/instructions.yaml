@@ -185,7 +185,7 @@ semantics:
       | where | ideal | castle12 (fixed point) | ace16k, ace4k (analog) |
       |---|---|---|---|
       | `RUN`/`RUNS` output into `dst` | y = sat(x), in [-1, 1] | the FSR state, on the 12-bit grid | the FSR state, in [-1, 1] |
-      | `SCALE`, `ADDL` result | saturated to [-1, 1] | saturated to [-1, 1], then the state grid | saturated to [-1, 1], then the write error (clipped again) |
+      | `SCALE`, `ADDL`, `MINL`, `MAXL`, `ABSL` result | saturated to [-1, 1] | saturated to [-1, 1], then the state grid | saturated to [-1, 1], then the write error (clipped again) |
       | a constant (`lamc`, `MOVL`) | -1..1 (the assembler's range) | on the state grid | with the write error |
       | `IN` (the DAC) | exact: values outside [-1, 1] stay as given | on the state grid, clamped to [-1, 1] | `dac_bits` levels, clipped to [-1, 1] |
       | `OUT` (the ADC) | exact | on the state grid | `adc_bits` levels, clipped to [-1, 1] |

@@ -35,6 +35,7 @@ operand_kinds:
   bit:      {bits: 1, syntax: "0 | 1", doc: "a logic value: 1 = black, 0 = white"}
   label:    {bits: 24, syntax: "NAME", doc: "a code address (a label)"}
   int:      {bits: 24, syntax: "integer", doc: "a signed integer -8388608..8388607"}
+  truth:    {bits: 4, syntax: "0..15", doc: "a 2-input truth table: bit 2p + q is the output for inputs p, q (AND 8, OR 14, XOR 6, NAND 7, NOR 1, XNOR 9)"}
 
 # How the timing model prices an instruction (chip seconds, from the chip profile). The
 # machine charges each instruction its cost; cnnum/isa/costs.py has one formula per name.
@@ -132,13 +133,26 @@ instructions:
      operands: [[dst, llm, a], [src, llm, b]], doc: "copy an LLM"}
   - {mnemonic: FILLM, opcode: 0x46, group: logic, cost: logic_op,
      operands: [[dst, llm, a], [value, bit, b]], doc: "fill an LLM with 1 (black) or 0 (white)"}
+  - {mnemonic: LOGIC, opcode: 0x47, group: logic, cost: logic_op,
+     operands: [[dst, llm, a], [p, llm, b], [q, llm, c], [table, truth, d]],
+     doc: "dst = bit (2p + q) of table in every cell: any 2-input logic function (the local logic unit)"}
   - {mnemonic: MOVL,  opcode: 0x50, group: logic, cost: logic_op,
      operands: [[dst, lam, a], [src, lamc, b]], doc: "copy a LAM (or a constant) into a LAM"}
   - {mnemonic: SCALE, opcode: 0x51, group: logic, cost: logic_op,
      operands: [[dst, lam, a], [src, lam, b], [gain, num, c], [offset, num, d]],
-     doc: "dst = gain * src + offset in every cell (the cell's analog arithmetic; the chip clips to its range)"}
+     doc: "dst = gain * src + offset in every cell, saturated to [-1, 1] on every chip (the cell's analog arithmetic)"}
   - {mnemonic: ADDL,  opcode: 0x52, group: logic, cost: logic_op,
-     operands: [[dst, lam, a], [p, lamc, b], [q, lamc, c]], doc: "dst = p + q in every cell"}
+     operands: [[dst, lam, a], [p, lamc, b], [q, lamc, c]],
+     doc: "dst = p + q in every cell, saturated to [-1, 1] on every chip"}
+  - {mnemonic: MINL,  opcode: 0x53, group: logic, cost: logic_op,
+     operands: [[dst, lam, a], [p, lamc, b], [q, lamc, c]],
+     doc: "dst = min(p, q) in every cell, saturated to [-1, 1]"}
+  - {mnemonic: MAXL,  opcode: 0x54, group: logic, cost: logic_op,
+     operands: [[dst, lam, a], [p, lamc, b], [q, lamc, c]],
+     doc: "dst = max(p, q) in every cell, saturated to [-1, 1]"}
+  - {mnemonic: ABSL,  opcode: 0x55, group: logic, cost: logic_op,
+     operands: [[dst, lam, a], [src, lamc, b]],
+     doc: "dst = abs(src) in every cell, saturated to [-1, 1]"}
   # --- global tests -------------------------------------------------------------------------
   - {mnemonic: TWHITE, opcode: 0x60, group: test, cost: logic_op,
      operands: [[src, llm, a]], doc: "flag = every cell of src is white (global white)"}
@@ -161,3 +175,35 @@ instructions:
   - {mnemonic: OUTR,  opcode: 0x72, group: io, cost: none,
      operands: [[port, port, a], [src, reg, b]],
      doc: "append the value of a register to an output port's vector (the values of the latest run, up to HALT or YIELD)"}
+
+# What holds for every instruction, per chip (rendered at the end of REFERENCE.md).
+semantics:
+  - title: Value ranges and clipping, per chip
+    text: |
+      A cell's signal range is [-1, 1]. Where a value can leave it, each chip does this:
+
+      | where | ideal | castle12 (fixed point) | ace16k, ace4k (analog) |
+      |---|---|---|---|
+      | `RUN`/`RUNS` output into `dst` | y = sat(x), in [-1, 1] | the FSR state, on the 12-bit grid | the FSR state, in [-1, 1] |
+      | `SCALE`, `ADDL`, `MINL`, `MAXL`, `ABSL` result | saturated to [-1, 1] | saturated to [-1, 1], then the state grid | saturated to [-1, 1], then the write error (clipped again) |
+      | a constant (`lamc`, `MOVL`) | -1..1 (the assembler's range) | on the state grid | with the write error |
+      | `IN` (the DAC) | exact: values outside [-1, 1] stay as given | on the state grid, clamped to [-1, 1] | `dac_bits` levels, clipped to [-1, 1] |
+      | `OUT` (the ADC) | exact | on the state grid | `adc_bits` levels, clipped to [-1, 1] |
+      | a LAM between writes | exact | exact (digital memory) | decays towards 0 with chip time |
+      | `NOUT` (a layer's output) | y = sat(x) | y on the state grid | y |
+
+      So the cells' arithmetic gives the same answer on every chip (1 + 1 = 1); only the
+      ideal chip's exact I/O lets a host hand it values outside [-1, 1] (a sensor that
+      overshoots, a layer's initial state), as the ideal model of `cnnum.apply` does.
+      Registers `r0`..`r255` hold integers; `SETR`/`ADDR`/`TREQ` take 24-bit immediates.
+  - title: Budgets
+    text: |
+      `Machine(max_instructions=N, max_chip_time=S)` (`cnnum exec --max-instructions`,
+      `--max-chip-time`) bound each run to `HALT` or `YIELD`. The chip-time budget is
+      checked after every instruction and inside every transient (`RUN`, `RUNS`, `NRUN`):
+      a transient runs only the steps that fit, then the run stops with one line naming the
+      instruction and its address, e.g. `at 2 (RUN s0, lam0, 0.0, lam1, 1000000.0):
+      chip-time budget of 0.001 s exhausted during the transient (stopped after 3906 of
+      5000000000 steps)`. A transient that fits is exactly the transient without a budget.
+      Every chip prices its steps (the ideal chip v3: a nominal `cell_step_s` per cell per
+      step); a budget on a chip that prices none (`ideal@2`) is refused.

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,7 @@ from ..errors import AssemblyError, InputError
 from ..fileio import check_output_file, write_atomic
 from ..machine import Machine
 from ..machine.observe import Profiler, Tracer
+from ..machine.vcd import VcdRecorder
 from .chipargs import add_chip_arguments, backend_from_args
 from .cmd_asm import report_assembly_error
 
@@ -37,6 +39,9 @@ def register(sub) -> None:
                    "(repeatable; vector ports not named here are printed)")
     p.add_argument("--trace", action="store_true",
                    help="print each instruction, its operands and the memories it changed")
+    p.add_argument("--vcd", metavar="TRACE.vcd", default=None, help="write a value-change "
+                   "dump (GTKWave) of the program counter, registers, slots, flag and chip "
+                   "time per instruction")
     p.add_argument("--profile", action="store_true", help="print chip time per instruction "
                    "from the chip's timing model, the total and the frames per second")
     p.add_argument("--ticks", type=argtypes.count, default=1, help="control ticks (YIELDs) to run "
@@ -87,6 +92,24 @@ def write_port_value(kind: str, path: str, value) -> None:
         raise InputError(f"cannot write: {exc.strerror}", file=path) from None
 
 
+@contextmanager
+def vcd_file(path):
+    """A VCD recorder writing to ``path`` (None: no recorder), closed however the run ends."""
+    if path is None:
+        yield None
+        return
+    try:
+        stream = open(path, "w", encoding="ascii")
+    except OSError as exc:
+        raise InputError(f"cannot write: {exc.strerror}", file=path) from None
+    recorder = VcdRecorder(stream)
+    try:
+        yield recorder
+    finally:
+        recorder.close()
+        stream.close()
+
+
 def main(args) -> int:
     from ..export import load_program
 
@@ -100,7 +123,12 @@ def main(args) -> int:
         return report_assembly_error("exec", exc)
     except OSError as exc:
         raise InputError(f"cannot read: {exc.strerror}", file=args.program) from None
-    tracer = Tracer(sys.stdout) if args.trace else None
+    with vcd_file(args.vcd) as vcd:
+        tracer = [Tracer(sys.stdout) if args.trace else None, vcd]
+        return run(args, backend, program, tracer, outputs)
+
+
+def run(args, backend, program, tracer, outputs) -> int:
     profiler = Profiler() if args.profile else None
     if not args.any_target and program.target not in ("any", backend.name):
         raise InputError(f"the program was assembled for chip {program.target} "

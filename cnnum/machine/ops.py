@@ -16,10 +16,16 @@ import numpy as np
 
 from ..errors import MachineError
 from ..isa.codec import decode
-from ..isa.costs import FORMULAS
+from ..isa.costs import FORMULAS, network_steps_within
 from .networks import network_slot
 
 HALT, YIELD = -1, -2   # next addresses that stop the dispatch loop: run() says which
+
+
+def saturated(values: np.ndarray) -> np.ndarray:
+    """A cell's analog arithmetic ends at the signal range [-1, 1] on every chip (then the
+    chip's memory write applies: castle12's grid, ace16k's write error)."""
+    return np.clip(values, -1.0, 1.0)
 
 
 class Operations:
@@ -151,17 +157,25 @@ class Operations:
     def transient(self, s, u, x0, dst, time, tol):
         template = self.slot(s, "template")
         result = self.backend.run(template, self.source(u), self.source(x0),
-                                  t_end=time or None, dt=self.dt, tol=tol)
+                                  t_end=time or None, dt=self.dt, tol=tol,
+                                  chip_time_limit=self.budget_left())
         self.write_lam(dst, result.output)
         return result
 
+    def charged_transient(self, pc, result) -> int:
+        nxt = self.charged(pc, result)
+        stop = result.counters.get("budget_stop")
+        if stop is not None:
+            self.budget_stop("transient", stop)
+        return nxt
+
     def op_run(self, pc, s, u, x0, dst, time):
-        return self.charged(pc, self.transient(s, u, x0, dst, time, None))
+        return self.charged_transient(pc, self.transient(s, u, x0, dst, time, None))
 
     def op_runs(self, pc, s, u, x0, dst, time):
         result = self.transient(s, u, x0, dst, time, self.program.tol)
         self.flag = bool(result.settled)
-        return self.charged(pc, result)
+        return self.charged_transient(pc, result)
 
     def op_nin(self, pc, s, layer, src):
         self.slot(s, "network").set_input(layer, self.source(src))
@@ -173,8 +187,13 @@ class Operations:
 
     def op_nrun(self, pc, s, time):
         net = self.slot(s, "network")
-        tau = net.advance(time)
-        return self.charged(pc, (tau, net.last_steps, net.cells))
+        left = self.budget_left()
+        cap = None if left is None else network_steps_within(self, left, net.dt, net.cells)
+        tau = net.advance(time, cap)
+        nxt = self.charged(pc, (tau, net.last_steps, net.cells))
+        if net.cut is not None:
+            self.budget_stop("network run", net.cut)
+        return nxt
 
     def op_nout(self, pc, dst, s, layer):
         self.write_lam(dst, self.slot(s, "network").output(layer))
@@ -210,16 +229,33 @@ class Operations:
     def op_fillm(self, pc, dst, value):
         return self.logic(pc, dst, np.full(self.need_shape(), bool(value)))
 
+    def op_logic(self, pc, dst, p, q, table):
+        """The local logic unit: the output for inputs (p, q) is bit 2p + q of table."""
+        index = 2 * self.read_llm(p).astype(np.uint8) + self.read_llm(q).astype(np.uint8)
+        return self.logic(pc, dst, ((table >> index) & 1).astype(bool))
+
     def op_movl(self, pc, dst, src):
         self.write_lam(dst, self.source(src))
         return self.charged(pc)
 
     def op_scale(self, pc, dst, src, gain, offset):
-        self.write_lam(dst, gain * self.read_lam(src) + offset)
+        self.write_lam(dst, saturated(gain * self.read_lam(src) + offset))
         return self.charged(pc)
 
     def op_addl(self, pc, dst, p, q):
-        self.write_lam(dst, self.source(p) + self.source(q))
+        self.write_lam(dst, saturated(self.source(p) + self.source(q)))
+        return self.charged(pc)
+
+    def op_minl(self, pc, dst, p, q):
+        self.write_lam(dst, saturated(np.minimum(self.source(p), self.source(q))))
+        return self.charged(pc)
+
+    def op_maxl(self, pc, dst, p, q):
+        self.write_lam(dst, saturated(np.maximum(self.source(p), self.source(q))))
+        return self.charged(pc)
+
+    def op_absl(self, pc, dst, src):
+        self.write_lam(dst, saturated(np.abs(self.source(src))))
         return self.charged(pc)
 
     # --- global tests ------------------------------------------------------------------

@@ -20,9 +20,8 @@ from cnnum import backends
 from cnnum import fixedpoint as fx
 from cnnum.errors import ExportError
 from cnnum.export import verilog
-from cnnum.export.verilog.design import design_from_controller
-from cnnum.export.verilog.vectors import SlotBrain, record_random
-from cnnum.machine.networks import SteppedSlot
+from cnnum.export.verilog.design import compiled, design_from_controller
+from cnnum.export.verilog.vectors import CodeBrain, record_random
 from cnnum.robot import cnn_controller, cpg_controller, load_controller_file
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -76,15 +75,22 @@ def twin_run(design, sensor_codes, saturations=None):
     return out
 
 
+def SlotBrain(ctrl, backend, hz, seed):
+    """The controller compiled for the chip, run on its machine (codes in and out)."""
+    program, harness = compiled(ctrl, backend, hz, seed)
+    return CodeBrain(program, harness, backend, seed)
+
+
 def stepped_brain(ctrl, backend, hz, seed):
-    """The slot stepping every layer through ``backend.run`` (no fast simulator)."""
-    brain = SlotBrain(ctrl, backend, hz, seed)
-    inner = SteppedSlot(brain.backend, ctrl.network, brain.shape, brain.dt)
-    x0 = ctrl.x0(np.random.default_rng(seed))
-    for q in range(len(ctrl.network.layers)):
-        inner.set_state(q, brain.backend.io_in(x0[q]).reshape(brain.shape))
-    brain.slot.inner = inner
-    return brain
+    """The slot stepping every layer through ``backend.run`` (no fast simulator): the
+    machine's SteppedSlot."""
+    program, harness = compiled(ctrl, backend, hz, seed)
+    slow = backends.get(backend.profile, seed=seed)
+    slow.network_simulator = lambda *args: None
+    brain = CodeBrain(program, harness, slow, seed)
+    brain.tick_codes([0] * 6)
+    assert type(brain.brain.machine.slots[0].inner).__name__ == "SteppedSlot"
+    return CodeBrain(program, harness, slow, seed)
 
 
 CASES = {

@@ -16,31 +16,46 @@ def register(sub) -> None:
     add_chip_arguments(p)
     p.add_argument("-o", "--output", required=True, metavar="PROG.cnnasm",
                    help="program source to write (.cnnasm; .cnnb writes the image)")
+    add_compile_options(p)
+    p.add_argument("--quiet", action="store_true", help="print only the summary")
+    p.set_defaults(func=run)
+
+
+def add_compile_options(p) -> None:
+    """The options of compiling a controller (also taken by 'cnnum export CONTROLLER')."""
     p.add_argument("--boundary", default=None, metavar="B",
                    help="replace a boundary the chip lacks (zero-flux or 'fixed V'); "
                    "changes the dynamics, with a warning")
     p.add_argument("--clamp", action="store_true",
                    help="clamp coefficients outside the chip's range or template bits "
                    "(with a warning) instead of stopping")
-    p.add_argument("--quiet", action="store_true", help="print only the summary")
-    p.set_defaults(func=run)
+
+
+def compile_file(path, chip, args):
+    """Compile the controller file ``path`` for ``chip`` with the options of ``args``; the
+    warnings are printed, the Compiled returned (its report not yet printed)."""
+    from pathlib import Path
+
+    from ..compile import CompileWarning, compile_controller
+    from ..robot import load_controller_file
+
+    cfile = load_controller_file(path)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", CompileWarning)
+        c = compile_controller(cfile, chip, boundary=args.boundary, clamp=args.clamp,
+                               source_name=Path(path).name)
+    for w in caught:
+        print(f"warning: {w.message}")
+    return c
 
 
 def run(args) -> int:
     from pathlib import Path
 
     from .. import backends
-    from ..compile import CompileWarning, compile_controller
-    from ..robot import load_controller_file
 
-    cfile = load_controller_file(args.controller)
     chip = backends.get(args.chip, overrides=args.chip_set or None)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", CompileWarning)
-        c = compile_controller(cfile, chip, boundary=args.boundary, clamp=args.clamp,
-                               source_name=Path(args.controller).name)
-    for w in caught:
-        print(f"warning: {w.message}")
+    c = compile_file(args.controller, chip, args)
     out = Path(args.output)
     if out.suffix == ".cnnb":
         c.program.save(out)

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 
 from ..errors import AssemblyError
 from ..export.verilog import cli as verilog_cli
 from .chipargs import add_chip_arguments, backend_from_args
 from .cmd_asm import report_assembly_error
+from .cmd_compile import add_compile_options, compile_file
 
 
 def register(sub) -> None:
@@ -22,7 +24,8 @@ def register(sub) -> None:
         f"{', '.join(READABLE)} can be read back by 'cnnum exec'. Layouts: docs/export.md.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("program", metavar="PROGRAM", help="program source (.cnnasm) or image "
-                   "(.cnnb, or any exported file that holds the image)")
+                   "(.cnnb, or any exported file that holds the image), or a controller "
+                   ".yaml: compiled for the chip on the way (the compile report is printed)")
     add_chip_arguments(p)
     p.add_argument("--format", "-f", dest="format", default="cnnb", metavar="FORMAT",
                    help=f"output format: {', '.join(FORMATS)}")
@@ -38,6 +41,8 @@ def register(sub) -> None:
                    help="format of PROGRAM when its suffix does not say")
     p.add_argument("--strip", action="store_true", help="leave the symbol table out of the "
                    "image")
+    g = p.add_argument_group("a controller (PROGRAM = CONTROLLER.yaml), compiled on the way")
+    add_compile_options(g)
     verilog_cli.add_arguments(p)
     p.set_defaults(func=main)
 
@@ -45,17 +50,25 @@ def register(sub) -> None:
 def main(args) -> int:
     from .. import export
 
-    export.get(args.format)   # an unknown format fails before anything else
+    fmt = export.get(args.format).NAME   # an unknown format fails before anything else
     if args.input_format:
         export.get(args.input_format)
+    if args.name is not None:
+        export.check_identifier(args.name)
     backend = backend_from_args(args)
-    if verilog_cli.is_controller(args.program):
-        return verilog_cli.main(args, backend)
-    try:
-        exp = export.prepare(args.program, backend, source=args.source, name=args.name,
-                             symbols=not args.strip, format=args.input_format)
-    except AssemblyError as exc:
-        return report_assembly_error("export", exc)
+    controller = verilog_cli.is_controller(args.program)
+    if fmt == verilog_cli.NAME:
+        verilog_cli.precheck(args, backend, controller)
+    if controller:
+        exp = _compiled(args, backend)
+    else:
+        try:
+            exp = export.prepare(args.program, backend, source=args.source, name=args.name,
+                                 symbols=not args.strip, format=args.input_format)
+        except AssemblyError as exc:
+            return report_assembly_error("export", exc)
+    if fmt == verilog_cli.NAME:
+        return verilog_cli.main(args, exp)
     written = export.write(exp, args.format, args.output)
     p = exp.program
     print(f"{', '.join(str(w) for w in written)}: {export.get(args.format).NAME}, "
@@ -63,3 +76,21 @@ def main(args) -> int:
           f"image (CRC-32 0x{exp.crc:08x}), target {p.target} v{p.target_version} "
           f"({p.coef_format})")
     return 0
+
+
+def _compiled(args, backend):
+    """A controller file compiled for the chip (report printed) as an Export."""
+    from pathlib import Path
+
+    from .. import export
+    from ..errors import ExportError
+
+    for option, given in (("--source", args.source), ("--input-format", args.input_format)):
+        if given:
+            raise ExportError(f"{option} is for a program image; a controller is compiled "
+                              "here", field=option)
+    c = compile_file(args.program, backend, args)
+    print(c.report())
+    stem = args.name or export.identifier(Path(args.program).name.split(".")[0])
+    exp = export.from_compiled(c, backend, stem, Path(args.program).name)
+    return dataclasses.replace(exp, symbols=False) if args.strip else exp

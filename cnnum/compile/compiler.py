@@ -31,7 +31,7 @@ import numpy as np
 from .. import backends
 from .. import fixedpoint as fx
 from ..boundary import Boundary
-from ..errors import CompileError
+from ..errors import AssemblyError, CnnumError, CompileError, MachineError
 from ..isa import assemble
 from ..robot.controller import integration
 from . import emit
@@ -71,6 +71,7 @@ class Compiled:
     coefficients: list = field(default_factory=list)   # dicts: template, name, nominal, chip
     chip_time_per_tick: float = 0.0
     control_period: float = 0.0
+    requested: list = field(default_factory=list)      # Templates as asked, before clamping
 
     def report(self) -> str:
         lines = [f"compiled for chip {self.chip}: {len(self.program.code)} instructions, "
@@ -81,7 +82,7 @@ class Compiled:
                      f"{self.control_period * 1e3:.3f} ms control period "
                      f"({self.chip_time_per_tick / self.control_period:.2%})")
         worst = max((abs(c["error"]) for c in self.coefficients), default=0.0)
-        lines.append(f"coefficient quantisation on {self.chip} (nominal -> on chip, error; "
+        lines.append(f"coefficient quantisation on {self.chip} (requested -> on chip, error; "
                      f"worst {worst:.3g}):")
         for c in self.coefficients:
             lines.append(f"  {c['template']:6s} {c['name']:8s} {c['nominal']: .6f} -> "
@@ -116,6 +117,7 @@ def compile_controller(cfile, chip="ideal", *, boundary: str | None = None,
     _check_resources(plan, backend)
     _check_gains(plan)
     plan.templates = [(n, _boundary(t, backend, boundary, changes)) for n, t in plan.templates]
+    requested = [t for _, t in plan.templates]
     plan.templates = [(n, _range(t, backend, clamp, changes)) for n, t in plan.templates]
     plan.templates = [(n, _folded_fit(t, backend, dt, clamp, changes))
                       for n, t in plan.templates]
@@ -123,11 +125,15 @@ def compile_controller(cfile, chip="ideal", *, boundary: str | None = None,
     title = f"{ctrl.kind} controller{' from ' + source_name if source_name else ''} " \
             f"for chip {backend.name}"
     text = emit.source(plan, harness.header(), title)
-    program = assemble(text, file="<compiled>", chip=backend)
+    try:
+        program = assemble(text, file="<compiled>", chip=backend)
+    except AssemblyError as exc:
+        raise CompileError(f"the compiled program does not assemble for chip {backend.name}: "
+                           f"{str(exc).splitlines()[0]}") from None
     out = Compiled(text, program, backend.name, changes,
-                   _quantisation(plan, program, backend, dt),
-                   control_period=1.0 / sim.control_hz)
-    out.chip_time_per_tick = tick_chip_time(program, fresh(backend), plan)
+                   _quantisation(requested, program, backend, dt),
+                   control_period=1.0 / sim.control_hz, requested=requested)
+    out.chip_time_per_tick = _measured_tick(program, backend, plan, dt)
     if out.chip_time_per_tick > out.control_period:
         raise CompileError(f"chip {backend.name} needs {out.chip_time_per_tick * 1e3:.3f} ms "
                            f"per control tick (timing model), more than the "
@@ -272,9 +278,12 @@ def on_chip(t, backend, dt):
     return loaded.A, loaded.B, float(loaded.z)
 
 
-def _quantisation(plan, program, backend, dt):
+def _quantisation(requested, program, backend, dt):
+    """Every coefficient as the controller asked for it (before any clamping) and as the
+    chip realises it."""
     rows = []
-    for (name, nominal), chip_t in zip(plan.templates, program.templates, strict=True):
+    for nominal, chip_t in zip(requested, program.templates, strict=True):
+        name = chip_t.name
         A, B, z = on_chip(chip_t, backend, dt)
         for which, K0, K1 in (("A", nominal.A, A), ("B", nominal.B, B)):
             for (i, j), v in np.ndenumerate(K0):
@@ -284,6 +293,21 @@ def _quantisation(plan, program, backend, dt):
         rows.append({"template": name, "name": "z", "nominal": float(nominal.z),
                      "chip": z, "error": z - float(nominal.z)})
     return rows
+
+
+def _measured_tick(program, backend, plan, dt) -> float:
+    """The chip time of one tick; a program the chip cannot run is a CompileError that says
+    why in the controller's terms, not a machine error at an address."""
+    try:
+        return tick_chip_time(program, fresh(backend), plan)
+    except CompileError:
+        raise
+    except CnnumError as exc:
+        why = exc.message if isinstance(exc, MachineError) else str(exc)
+        why = why.split(": ", 1)[1] if why.startswith("at ") and ": " in why else why
+        raise CompileError(f"the compiled controller does not run on chip {backend.name} "
+                           f"at dt = {dt:.6g} tau ({plan.steps} Euler step(s) per tick): "
+                           f"{why}") from None
 
 
 def fresh(backend):

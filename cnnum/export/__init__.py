@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import Coefficient, Export
-from .prepare import check_target, prepare
+from .common import Coefficient, Export, check_identifier, identifier
+from .prepare import check_target, from_compiled, prepare
 from .registry import FORMATS, READABLE, detect, get, image_bytes, load_program, read_program
 
 
@@ -34,6 +34,6 @@ def export_file(program, chip, format: str, out=None, **options) -> list[Path]:
     return write(prepare(program, chip, **options), format, out)
 
 
-__all__ = ["FORMATS", "READABLE", "Coefficient", "Export", "check_target", "detect",
-           "export_file", "formats", "get", "image_bytes", "load_program", "prepare",
-           "read_program", "write"]
+__all__ = ["FORMATS", "READABLE", "Coefficient", "Export", "check_identifier",
+           "check_target", "detect", "export_file", "formats", "from_compiled", "get",
+           "identifier", "image_bytes", "load_program", "prepare", "read_program", "write"]

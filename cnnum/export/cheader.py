@@ -49,7 +49,8 @@ def _preamble(exp: Export, prefix: str, macro: str) -> list[str]:
     p = exp.program
     grid = (f"int32_t chip codes, value = code / 2^{macro}_COEF_FRAC" if exp.fixed
             else "double values (a float chip)")
-    return [f"/* cnnum program {exp.name} for chip {p.target} v{p.target_version}, exported by",
+    name = exp.name.replace("*/", "*_/")   # a file name never closes the comment
+    return [f"/* cnnum program {name} for chip {p.target} v{p.target_version}, exported by",
             f" * cnnum {__version__} (ISA v{p.isa_version}, image format v{FORMAT_VERSION}). "
             "Generated: do not edit.",
             f" * {prefix}_image is the whole program image (read back with cnnum exec FILE.h);",

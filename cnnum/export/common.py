@@ -13,7 +13,7 @@ import re
 import struct
 import tempfile
 import zlib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
@@ -57,6 +57,10 @@ class Export:
     requested: list | None = None
     source: str | None = None    # file name of the source, when known
     symbols: bool = True
+    # the chip as given (profile overrides included) and, for a compiled hexapod
+    # controller, its harness (the wiring the RTL needs besides the image)
+    backend: object = field(default=None, compare=False, repr=False)
+    harness: object = field(default=None, compare=False, repr=False)
 
     @cached_property
     def blob(self) -> bytes:
@@ -106,6 +110,18 @@ def identifier(name: str) -> str:
     """A C identifier made from a name (letters, digits and _; not starting with a digit)."""
     ident = re.sub(r"[^A-Za-z0-9_]", "_", name) or "program"
     return "_" + ident if ident[0].isdigit() else ident
+
+
+IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def check_identifier(name: str, what: str = "--name") -> str:
+    """``name`` itself when it is a C (and Verilog) identifier; else an ExportError: a
+    name given by the user goes into code and comments as it is, never rewritten."""
+    if not IDENTIFIER.fullmatch(str(name)):
+        raise ExportError(f"{what} {name!r} is not an identifier (letters, digits and _, "
+                          "not starting with a digit)", field=what)
+    return str(name)
 
 
 def signed32_hex(code: int) -> str:

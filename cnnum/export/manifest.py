@@ -16,6 +16,7 @@ from pathlib import Path
 from .. import __version__
 from ..errors import ExportError
 from ..isa.image import FORMAT_VERSION
+from . import onchip
 from .common import Export, read_text, write_atomic
 
 NAME = "json"
@@ -40,8 +41,10 @@ def text(exp: Export) -> str:
 def manifest(exp: Export) -> dict:
     p, blob = exp.program, exp.blob
     known = exp.requested is not None
-    templates = [_template(exp, i) for i in range(len(p.templates))]
+    backend = onchip.chip_of(exp)
+    templates = [_template(exp, i, backend) for i in range(len(p.templates))]
     errors = [t["max_abs_error"] for t in templates if known]
+    grid = [t["max_abs_grid_error"] for t in templates if known]
     return {
         "format": KIND, "manifest_version": VERSION, "program": exp.name,
         "cnnum_version": __version__, "isa_version": p.isa_version,
@@ -50,6 +53,7 @@ def manifest(exp: Export) -> dict:
                    "coef_format": p.coef_format, "coef_frac": p.coef_frac,
                    "code_meaning": ("int32 code = value * 2^coef_frac" if exp.fixed else
                                     "IEEE-754 float64 bit pattern of the value")},
+        "datapath": onchip.datapath(exp, backend),
         "array": list(p.array) if p.array else None, "dt": p.dt, "tol": p.tol,
         "code": {"words": len(p.code), "bytes": 8 * len(p.code),
                  "hex": [f"{w:016x}" for w in p.code]},
@@ -58,7 +62,11 @@ def manifest(exp: Export) -> dict:
         "quantisation": {"known": known,
                          "source": exp.source if known else None,
                          "max_abs_error": max(errors, default=0.0) if known else None,
-                         "note": ("error = value on the chip grid - value in the source" if known
+                         "max_abs_grid_error": max(grid, default=0.0) if known else None,
+                         "note": ("on_chip_errors (max_abs_error) = value as the chip runs "
+                                  "it (folded with h on a fixed-point chip) - value in the "
+                                  "source; errors (max_abs_grid_error) = value on the image's "
+                                  "storage grid - value in the source" if known
                                   else "only an image was given: the requested values are "
                                   "unknown (export the source, or pass --source)")},
         "ports": [{"index": i, "name": port.name, "direction": port.direction,
@@ -71,21 +79,36 @@ def manifest(exp: Export) -> dict:
     }
 
 
-def _template(exp: Export, index: int) -> dict:
+def _template(exp: Export, index: int, backend) -> dict:
     t = exp.program.templates[index]
     coefs = exp.coefficients(index)
-    known = [abs(c.error) for c in coefs if c.error is not None]
+    chip = onchip.on_chip(exp, index, backend)
+    grid = [abs(c.error) for c in coefs if c.error is not None]
+    realised = [abs(_at(chip.values[c.part], c.index) - c.requested) for c in coefs
+                if c.requested is not None]
     parts = {}
     for part in ("A", "B", "z", "boundary"):
         cells = [c for c in coefs if c.part == part]
         parts[part] = {key: _shaped([getter(c) for c in cells], part, t.radius)
                        for key, getter in _fields(exp)}
+        parts[part]["on_chip"] = _shaped([_at(chip.values[part], c.index) for c in cells],
+                                         part, t.radius)
+        parts[part]["on_chip_errors"] = _shaped(
+            [None if c.requested is None else _at(chip.values[part], c.index) - c.requested
+             for c in cells], part, t.radius)
+    known = exp.requested is not None
     return {"index": index, "name": t.name, "radius": t.radius,
-            "boundary": t.boundary.kind, "model": t.model,
+            "boundary": t.boundary.kind, "model": chip.model, "image_model": t.model,
             "time": {"base": t.time.base, "per_pixel": t.time.per_pixel,
                      "extent": t.time.extent},
-            "max_abs_error": max(known, default=0.0) if exp.requested is not None else None,
+            "max_abs_error": max(realised, default=0.0) if known else None,
+            "max_abs_grid_error": max(grid, default=0.0) if known else None,
+            "folded": chip.folded,
             "coefficients": parts}
+
+
+def _at(values, index) -> float:
+    return float(values[index]) if index else float(values)
 
 
 def _fields(exp: Export):

@@ -17,7 +17,7 @@ from ..errors import ExportError
 from ..isa import assemble_file, target
 from ..isa.image import Program
 from . import registry
-from .common import Export
+from .common import Export, check_identifier
 
 
 def prepare(program, chip="ideal", *, source=None, name: str | None = None,
@@ -29,12 +29,15 @@ def prepare(program, chip="ideal", *, source=None, name: str | None = None,
         check_target(program, backend, "<program>")
         return _export(program, name or "program", backend, None, None,
                        symbols and bool(program.symbols))
+    if name is not None:
+        check_identifier(name)
     path = Path(program)
     stem = name or path.name.split(".")[0] or "program"
     if _is_source(path, format):
         compiled = assemble_file(path, chip=backend, seed=seed)
         requested = _requested(path, compiled)
-        return _export(compiled, stem, backend, requested, path.name, symbols)
+        return _export(compiled, stem, backend, requested, path.name, symbols,
+                       _harness(path))
     image = registry.read_program(path, format or registry.detect(path) or "cnnb")
     check_target(image, backend, str(path))
     requested, src_name = None, None
@@ -61,10 +64,32 @@ def _requested(path: Path, compiled: Program) -> list:
     return raw.templates
 
 
-def _export(program, stem, backend, requested, source, symbols) -> Export:
+def _harness(path: Path):
+    """The hexapod harness in a compiled controller's header, or None."""
+    from ..compile import harness
+    from ..errors import SettingsError
+
+    try:
+        return harness.parse(path.read_text(), str(path))
+    except (SettingsError, OSError, UnicodeDecodeError):
+        return None
+
+
+def from_compiled(compiled, backend, name: str, source: str | None = None) -> Export:
+    """An Export of a compiled controller (:class:`cnnum.compile.Compiled`): its image, the
+    values the controller asked for and its harness."""
+    from ..compile.harness import parse
+
+    check_identifier(name)
+    return _export(compiled.program, name, backend, list(compiled.requested), source, True,
+                   parse(compiled.source, source or "<compiled>"))
+
+
+def _export(program, stem, backend, requested, source, symbols, harness=None) -> Export:
     return Export(program=program, name=stem, chip=backend.name,
                   backend_kind=backend.kind or "ideal",
-                  requested=requested, source=source, symbols=symbols)
+                  requested=requested, source=source, symbols=symbols, backend=backend,
+                  harness=harness)
 
 
 def check_target(program: Program, backend, origin: str) -> None:

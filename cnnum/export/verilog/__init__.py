@@ -22,8 +22,9 @@ from ... import fixedpoint as fx
 from ...errors import ExportError
 from ..common import Export, identifier, write_atomic
 from . import rtl, tools
-from .design import Design, design_from_controller, fixed_backend
-from .vectors import SlotBrain, Vectors, memh_lines, record_random, record_walk
+from .design import Design, compiled, design_from_controller, fixed_backend
+from .program import design_from_program, read_controller
+from .vectors import CodeBrain, Vectors, memh_lines, record_random, record_walk
 
 NAME = "verilog"
 SUFFIXES = (".v",)
@@ -37,7 +38,10 @@ def default_output(stem: str) -> Path:
 
 
 def _folder(out) -> Path:
+    from .cli import check_folder
+
     out = Path(out)
+    check_folder(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -47,12 +51,18 @@ def _folder(out) -> Path:
 
 # --- a program (the registry's interface) ---------------------------------------------------
 
-def write(exp: Export, out: Path) -> list[Path]:
-    """The cell module and every template of the program, folded for the chip."""
+def write(exp: Export, out: Path | None = None) -> list[Path]:
+    """A compiled hexapod controller (``exp.harness``): the whole controller, bench and walk
+    vectors (:func:`export_program` with its defaults); any other program: the cell module
+    and every template folded for the chip (as given: ``--set`` overrides included)."""
     if exp.backend_kind != "fixed":
         raise ExportError(f"the verilog format needs a fixed-point chip (e.g. castle12); "
                           f"{exp.chip} is {exp.backend_kind}", field="chip")
-    backend = fixed_backend(exp.chip)
+    backend = fixed_backend(exp.backend if exp.backend is not None else exp.chip)
+    out = Path(out) if out is not None else default_output(exp.name)
+    if exp.harness is not None:
+        return export_program(exp.program, exp.harness, backend, out,
+                              name=identifier(exp.name))[0]
     h = exp.program.dt or backend.default_dt
     name = identifier(exp.name)
     out = _folder(out)
@@ -123,36 +133,52 @@ def write_design(design: Design, vectors: Vectors, out, note: str = "",
     return write_atomic(files)
 
 
-def export_controller(path, chip="castle12", out=None, *, seconds: float | None = None,
-                      random_ticks: int = 0, seed: int | None = None,
-                      name: str = "cnnum_ctrl",
-                      arch: str = "parallel") -> tuple[list[Path], Design, Vectors]:
-    """Export the controller file ``path`` for ``chip`` into folder ``out``; the vectors
-    come from a closed-loop walk of ``seconds`` (default: the file's simulation), or from
-    ``random_ticks`` random sensor codes when that is > 0 (no PyBullet); ``arch`` as
-    :func:`write_design`."""
-    from ...robot import load_controller_file
-
+def export_program(program, harness, chip="castle12", out=None, *,
+                   seconds: float | None = None, random_ticks: int = 0,
+                   seed: int | None = None, name: str = "cnnum_ctrl",
+                   arch: str = "parallel",
+                   origin: str = "<program>") -> tuple[list[Path], Design, Vectors]:
+    """Export a compiled controller (its image ``program`` and hexapod ``harness``) for
+    ``chip`` into folder ``out``: the design read from the image, vectors from the program
+    on the chip's machine over a closed-loop walk of ``seconds`` (default: the harness's
+    simulation), or ``random_ticks`` random sensor codes when that is > 0 (no PyBullet)."""
     if arch not in rtl.ARCHS:
         raise ExportError(f"unknown architecture {arch!r}; one of {', '.join(rtl.ARCHS)}",
                           field="arch")
-    f = load_controller_file(path)
-    seed = f.seed if seed is None else int(seed)
+    seed = harness.seed if seed is None else int(seed)
     backend = fixed_backend(chip, seed)
-    design = design_from_controller(f.controller, backend, f.simulation.control_hz, seed,
-                                    name=identifier(name))
+    design = design_from_program(program, harness, backend, name=identifier(name),
+                                 seed=seed, origin=origin)
+    what = harness.source or origin
     if random_ticks > 0:
-        brain = SlotBrain(f.controller, backend, f.simulation.control_hz, seed)
-        vectors = record_random(brain, random_ticks, seed)
+        vectors = record_random(CodeBrain(program, harness, backend, seed), random_ticks,
+                                seed)
         note = f"{random_ticks} ticks of random sensor codes (seed {seed})"
     else:
-        vectors = record_walk(f.controller, f.simulation, backend, seed, seconds)
-        secs = f.simulation.seconds if seconds is None else seconds
+        sim = harness.sim()
+        vectors = record_walk(lambda: CodeBrain(program, harness, backend, seed), sim, seed,
+                              seconds)
+        secs = sim.seconds if seconds is None else seconds
         walked = (f"walked {vectors.distance:.3f} m" if vectors.distance is not None
                   else vectors.reason)
-        note = f"a {secs:g} s closed-loop walk of {Path(path).name} (seed {seed}): {walked}"
-    out = Path(out) if out is not None else default_output(Path(path).name.split(".")[0])
-    return write_design(design, vectors, out, note, arch), design, vectors
+        note = f"a {secs:g} s closed-loop walk of {what} compiled (seed {seed}): {walked}"
+    if out is None:
+        out = default_output(Path(what).name.split(".")[0] or "program")
+    return write_design(design, vectors, Path(out), note, arch), design, vectors
+
+
+def export_controller(path, chip="castle12", out=None, **options):
+    """Compile the controller file ``path`` for ``chip`` and export the compiled program
+    (:func:`export_program`, same options): the RTL derives from the image."""
+    from ...robot import load_controller_file
+
+    f = load_controller_file(path)
+    backend = fixed_backend(chip, f.seed)
+    program, harness = compiled(f, backend, f.simulation.control_hz, f.seed,
+                                source=Path(path).name)
+    if out is None:
+        out = default_output(Path(path).name.split(".")[0])
+    return export_program(program, harness, backend, out, origin=str(path), **options)
 
 
 def readme(d: Design, n: int, note: str, arch: str = "parallel") -> str:
@@ -210,5 +236,6 @@ Grid {d.shape[0]}x{d.shape[1]}, leg cells (row-major): {cells}.
 """
 
 
-__all__ = ["Design", "SlotBrain", "Vectors", "design_from_controller", "export_controller",
+__all__ = ["CodeBrain", "Design", "Vectors", "compiled", "design_from_controller",
+           "design_from_program", "export_controller", "export_program", "read_controller",
            "record_random", "record_walk", "tools", "write", "write_design"]

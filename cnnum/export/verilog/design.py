@@ -1,22 +1,21 @@
 """A controller's networks as the integers the RTL holds: folded coefficients, wiring, widths.
 
-:func:`design_from_controller` folds every layer's template for the chip's fixed-point
-format at the controller's Euler step ``h = dt`` (exactly as ``backend.run(..., dt=dt)``
-folds it: :func:`cnnum.fixedpoint.fold_template`), and records each cell's nine neighbours
-(flat cell indices in correlation order, -1 for a fixed boundary's virtual cell), the
-leg -> cell arrangement, the quantised initial states and the Euler steps per tick.
+A :class:`Design` is read from the controller's compiled image
+(:func:`cnnum.export.verilog.program.design_from_program`): every layer's template as the
+image stores it, folded for the chip's fixed-point format at the program's step ``h = dt``
+(exactly as ``backend.run(..., dt=dt)`` folds it: :func:`cnnum.fixedpoint.fold_template`),
+each cell's nine neighbours (flat cell indices in correlation order, -1 for a fixed
+boundary's virtual cell), the leg -> cell arrangement, the quantised initial states and the
+Euler steps per tick. :func:`design_from_controller` compiles a controller first.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from ... import backends
 from ... import fixedpoint as fx
 from ...errors import ExportError
-from ...kernels.padding import neighbour_table
 
 
 @dataclass(frozen=True)
@@ -67,10 +66,23 @@ def fixed_backend(chip, seed: int = 0):
     return backend
 
 
-def design_from_controller(ctrl, backend, control_hz: float, seed: int = 0,
-                           name: str = "cnnum_ctrl") -> Design:
-    """The integer design of ``ctrl`` on ``backend`` (a fixed-point chip)."""
-    backend = fixed_backend(backend, seed)
+def compiled(ctrl, backend, control_hz: float, seed: int = 0, source: str = ""):
+    """``ctrl`` (a Controller, or a ControllerFile) compiled for ``backend``: (program,
+    harness). The RTL derives from this image, as every other export format does."""
+    from ...compile import compile_controller
+    from ...compile.harness import from_controller_file
+    from ...robot.config import Simulation
+    from ...robot.files import ControllerFile
+
+    cfile = ctrl if hasattr(ctrl, "controller") else \
+        ControllerFile(ctrl, Simulation(physics_hz=4.0 * float(control_hz), control_every=4),
+                       int(seed))
+    _check_exportable(cfile.controller)
+    c = compile_controller(cfile, backend, source_name=source)
+    return c.program, from_controller_file(cfile, source)
+
+
+def _check_exportable(ctrl) -> None:
     net = ctrl.network
     if net.couplings:
         raise ExportError(f"the verilog export handles layer-to-layer inputs only; this "
@@ -80,35 +92,14 @@ def design_from_controller(ctrl, backend, control_hz: float, seed: int = 0,
                           field="controller")
     if ctrl.arrangement.shape[0] * ctrl.arrangement.shape[1] != 6:
         raise ExportError("the verilog export needs a 6-cell arrangement", field="controller")
-    if not 1 <= int(ctrl.euler_steps) < (1 << 16):
-        raise ExportError(f"the verilog export counts 1 to 65535 Euler steps per tick, got "
-                          f"{ctrl.euler_steps}", field="controller")
-    dt = float(ctrl.dt(control_hz))
-    fmt = backend.format
-    x0 = fx.quantize_state(ctrl.x0(np.random.default_rng(seed)), fmt)
-    layers = tuple(_layer(lay, q, net, backend, dt, ctrl.arrangement.shape, x0[q])
-                   for q, lay in enumerate(net.layers))
-    idx = net.index
-    (li, gi), (le, ge) = ctrl.drive["internal"], ctrl.drive["external"]
-    sensor = None if ctrl.sensor_layer is None else idx[ctrl.sensor_layer]
-    return Design(name, fmt, dt, tuple(ctrl.arrangement.shape), layers,
-                  tuple(int(c) for c in ctrl.arrangement.index), sensor, (idx[li], idx[le]),
-                  (float(gi), float(ge)), int(ctrl.euler_steps), backend.name,
-                  int(backend.profile.version) if backend.profile is not None else 1)
 
 
-def _layer(lay, q, net, backend, dt, shape, x0) -> LayerRTL:
-    t = backend.load(lay.template)
-    if not np.isscalar(t.z) and np.ndim(t.z) != 0:
-        raise ExportError(f"layer {lay.name!r}: a bias map cannot be exported, only a "
-                          "scalar z", field="controller")
-    folded = backend.fold(t, dt, fx.Saturations(strict=backend.strict))
-    code = t.boundary.code
-    bq = int(fx.quantize_state(t.boundary.value, backend.format)) if t.boundary.kind == "fixed" \
-        else 0
-    table = neighbour_table(shape, 1, code)
-    source = None if lay.input is None else net.index[lay.input]
-    return LayerRTL(lay.name, tuple(int(v) for v in folded.Aq.ravel()),
-                    tuple(int(v) for v in folded.Bq.ravel()), int(folded.gz),
-                    tuple(tuple(int(v) for v in row) for row in table), bq, source,
-                    tuple(int(v) for v in x0))
+def design_from_controller(ctrl, backend, control_hz: float, seed: int = 0,
+                           name: str = "cnnum_ctrl") -> Design:
+    """The integer design of ``ctrl`` on ``backend`` (a fixed-point chip): the controller
+    compiled for the chip, then read from its image (:mod:`.program`)."""
+    from .program import design_from_program
+
+    backend = fixed_backend(backend, seed)
+    program, harness = compiled(ctrl, backend, control_hz, seed)
+    return design_from_program(program, harness, backend, name, seed)

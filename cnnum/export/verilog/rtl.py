@@ -130,14 +130,17 @@ def _head(d, version, arch) -> str:
             "    input  wire tick,            // start a control tick (ignored while busy)\n",
             "    input  wire [6*SB-1:0] sensor,   // leg i at [i*SB +: SB], legs "
             + " ".join(LEGS) + "\n",
-            "    output wire [6*SB-1:0] act_int,  // internal joints: "
-            f"{d.layers[d.drive[0]].name} at the legs' cells\n",
-            "    output wire [6*SB-1:0] act_ext,  // external joints: "
-            f"{d.layers[d.drive[1]].name} at the legs' cells\n",
+            "    output reg  [6*SB-1:0] act_int,  // internal joints: "
+            f"{d.layers[d.drive[0]].name} at the legs' cells (registered)\n",
+            "    output reg  [6*SB-1:0] act_ext,  // external joints: "
+            f"{d.layers[d.drive[1]].name} at the legs' cells (registered)\n",
             "    output reg  busy,            // stepping\n",
-            "    output reg  valid            // one cycle: the tick is done, act_* hold its "
-            "result\n",
-            ");\n"]
+            "    output reg  valid            // one cycle: the tick is done; act_* change "
+            "with it only\n",
+            ");\n",
+            "    // sensor codes beyond +-1.0 are clamped to it, as the chip's io_in does\n",
+            "    localparam signed [SB-1:0] SENSOR_MAX = 1 << (SB - 2);\n",
+            "    localparam signed [SB-1:0] SENSOR_MIN = -(1 << (SB - 2));\n"]
     return "".join(out)
 
 
@@ -161,21 +164,21 @@ def _parallel(d) -> str:
                        f".NEAREST(NEAREST),\n                 .A({p}_A), .B({p}_B), "
                        f".GZ({p}_GZ))\n        c{q}_{c} (.xn({xs}),\n"
                        f"                .un({us}),\n                .xo(n{q}_[{c}]));\n")
-    out.append("\n")
-    out += _assigns(d)
     out.append("\n    integer i;\n    always @(posedge clk) begin\n        valid <= 1'b0;\n"
                "        if (rst) begin\n")
     for q, lay in enumerate(d.layers):
         out.append(f"            for (i = 0; i < {n}; i = i + 1) s{q}_[i] <= "
                    f"{_ident(lay.name)}_X0[i*SB +: SB];\n")
+    out += _act(d, _x0(d), "            ")
     out.append(f"            for (i = 0; i < {n}; i = i + 1) u_[i] <= {{SB{{1'b0}}}};\n"
                "            busy <= 1'b0;\n            count <= 16'd0;\n"
                "        end else if (busy) begin\n")
     for q in range(nl):
         out.append(f"            for (i = 0; i < {n}; i = i + 1) s{q}_[i] <= n{q}_[i];\n")
     out.append("            count <= count - 16'd1;\n            if (count == 16'd1) begin\n"
-               "                busy <= 1'b0;\n                valid <= 1'b1;\n"
-               "            end\n        end else if (tick) begin\n")
+               "                busy <= 1'b0;\n                valid <= 1'b1;\n")
+    out += _act(d, lambda q, c: f"n{q}_[{c}]", "                ")
+    out.append("            end\n        end else if (tick) begin\n")
     out += _latch(d)
     out.append("            busy <= 1'b1;\n            count <= STEPS;\n        end\n"
                "    end\nendmodule\n")
@@ -185,16 +188,27 @@ def _parallel(d) -> str:
 def _latch(d) -> list:
     if d.sensor_layer is None:
         return []
-    return [f"            u_[{c}] <= sensor[{i}*SB +: SB];   // {LEGS[i]}\n"
-            for i, c in enumerate(d.cells)]
+    out = []
+    for i, c in enumerate(d.cells):
+        v = f"sensor[{i}*SB +: SB]"
+        out.append(f"            u_[{c}] <= ($signed({v}) > SENSOR_MAX) ? SENSOR_MAX :\n"
+                   f"                      (($signed({v}) < SENSOR_MIN) ? SENSOR_MIN : {v});"
+                   f"   // {LEGS[i]}\n")
+    return out
 
 
-def _assigns(d, reg="s") -> list:
+def _act(d, value, indent: str) -> list:
+    """Register the drive layers' states at the legs' cells into act_int / act_ext."""
     out = []
     for which, q in (("act_int", d.drive[0]), ("act_ext", d.drive[1])):
         for i, c in enumerate(d.cells):
-            out.append(f"    assign {which}[{i}*SB +: SB] = {reg}{q}_[{c}];   // {LEGS[i]}\n")
+            out.append(f"{indent}{which}[{i}*SB +: SB] <= {value(q, c)};   // {LEGS[i]}\n")
     return out
+
+
+def _x0(d):
+    """After reset act_* show the initial states, as the states do."""
+    return lambda q, c: f"{_ident(d.layers[q].name)}_X0[{c}*SB +: SB]"
 
 
 def _serial(d) -> str:
@@ -229,7 +243,6 @@ def _serial(d) -> str:
             "    reg  signed [GZB-1:0] gz;      // this tap's layer's bias\n",
             "    reg  signed [TB+SB-1:0] prod;\n",
             "    reg  signed [SW-1:0] total, sat, v;\n\n"]
-    out += _assigns(d)
     out.append("\n    // the tap table: operand, coefficient and bias of tap m\n"
                "    always @* begin\n        op = {SB{1'b0}};\n        coef = {TB{1'b0}};\n"
                "        gz = {GZB{1'b0}};\n        case (m)\n")
@@ -259,6 +272,7 @@ def _serial(d) -> str:
     for q, lay in enumerate(d.layers):
         out.append(f"            for (i = 0; i < {n}; i = i + 1) s{q}_[i] <= "
                    f"{_ident(lay.name)}_X0[i*SB +: SB];\n")
+    out += _act(d, _x0(d), "            ")
     out.append(f"            for (i = 0; i < {n}; i = i + 1) u_[i] <= {{SB{{1'b0}}}};\n"
                "            busy <= 1'b0;\n            count <= 16'd0;\n"
                "            m <= 16'd0;\n            t <= 5'd0;\n"
@@ -270,7 +284,9 @@ def _serial(d) -> str:
     out.append("                m <= 16'd0;\n                t <= 5'd0;\n"
                "                count <= count - 16'd1;\n"
                "                if (count == 16'd1) begin\n                    busy <= 1'b0;\n"
-               "                    valid <= 1'b1;\n                end\n"
+               "                    valid <= 1'b1;\n")
+    out += _act(d, lambda q, c: f"n{q}_[{c}]", "                    ")
+    out.append("                end\n"
                "            end else begin\n                acc <= total;\n"
                "                m <= m + 16'd1;\n"
                "                t <= (t == 5'd17) ? 5'd0 : t + 5'd1;\n")
@@ -316,7 +332,8 @@ def bench(d, n_vectors: int, version: str, sensor_file="sensor.memh",
     sb = d.fmt.state_bits
     return HEADER.format(version=version) + f"""\
 // Self-checking bench: reset, then for each vector a tick with its sensor codes; when valid,
-// {{act_ext, act_int}} must equal the expected codes (from the Python fixed-point model).
+// {{act_ext, act_int}} must equal the expected codes (from the Python fixed-point model), and
+// before that they must hold the previous tick's result on every stepping cycle.
 module {d.name}_tb;
     parameter N = {n_vectors};
     parameter SENSORS = "{sensor_file}";
@@ -330,7 +347,8 @@ module {d.name}_tb;
     wire busy, valid;
     reg [6*SB-1:0] sensors [0:N-1];
     reg [12*SB-1:0] expect [0:N-1];
-    integer n, errors, cycles;
+    reg [12*SB-1:0] held;
+    integer n, errors, cycles, unsteady;
 
     {d.name} dut (.clk(clk), .rst(rst), .tick(tick), .sensor(sensor), .act_int(act_int),
         .act_ext(act_ext), .busy(busy), .valid(valid));
@@ -342,14 +360,18 @@ module {d.name}_tb;
         $readmemh(EXPECT, expect);
         errors = 0;
         cycles = 0;
+        unsteady = 0;
         @(posedge clk); @(posedge clk);
         #1 rst = 1'b0;
         for (n = 0; n < N; n = n + 1) begin
             sensor = sensors[n];
+            held = {{act_ext, act_int}};
             tick = 1'b1;
             @(posedge clk);
             #1 tick = 1'b0;
             while (!valid) begin
+                if ({{act_ext, act_int}} !== held)
+                    unsteady = unsteady + 1;
                 @(posedge clk);
                 #1 cycles = cycles + 1;
             end
@@ -360,8 +382,11 @@ module {d.name}_tb;
                              expect[n]);
             end
         end
-        if (errors == 0)
+        if (errors == 0 && unsteady == 0)
             $display("PASS %0d ticks bit-exact (%0d stepping cycles)", N, cycles);
+        else if (errors == 0)
+            $display("FAIL act_int/act_ext changed on %0d of %0d stepping cycles", unsteady,
+                     cycles);
         else
             $display("FAIL %0d of %0d ticks differ", errors, N);
         $finish;

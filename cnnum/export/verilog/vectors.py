@@ -1,11 +1,13 @@
-"""Test vectors from the Python fixed-point backend: sensor codes in, actuator codes out.
+"""Test vectors from the compiled program on the fixed-point chip: sensor codes in, actuator
+codes out.
 
-:class:`SlotBrain` runs a controller's network the way the CNN-UM machine runs a network
-slot (:func:`cnnum.machine.networks.network_slot` on a :class:`~cnnum.machine.Machine` for
-the chip: a fast ``network_simulator`` when the backend offers one, otherwise every layer
-through ``backend.run`` one Euler step at a time), with the sensors put on the chip's grid
-by the backend's ``io_in``. :func:`record_walk` drives it in closed loop on the hexapod
-(the loop of :func:`cnnum.robot.episode.run_episode`) and records every tick's codes.
+:class:`CodeBrain` is the brain ``cnnum walk PROG.cnnasm --chip C`` drives
+(:class:`cnnum.compile.brain.ProgramBrain`: the compiled image on the CNN-UM machine, one
+run to YIELD per tick), read as codes: the sensors as the machine's IN puts them on the
+chip's grid (``io_in``), and after each tick the states of the layers that drive the joints
+at the legs' cells, what the RTL's ``act_int``/``act_ext`` hold. :func:`record_walk` walks
+the hexapod with it (the one physics loop, :func:`cnnum.robot.episode.walk`), so the
+recorded walk is the program's walk.
 """
 
 from __future__ import annotations
@@ -15,52 +17,47 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ... import fixedpoint as fx
-from ...isa.image import NetworkSpec, Program
-from ...machine import Machine
-from ...machine.networks import network_slot
+from .program import read_controller
 
 
-class SlotBrain:
-    """A controller's network in a fixed-point chip's network slot; codes in, codes out."""
+class CodeBrain:
+    """A compiled controller ``program`` (with its ``harness``) on a fixed-point
+    ``backend``; ``seed``: of the initial states (default: the harness's)."""
 
-    def __init__(self, ctrl, backend, control_hz: float, seed: int = 0):
-        self.ctrl = ctrl
-        net = ctrl.network
+    def __init__(self, program, harness, backend, seed: int | None = None):
+        from ...compile.brain import ProgramBrain, ProgramController
+
+        class OnBackend(ProgramController):
+            def backend(self):
+                return backend
+
+        self.layout = read_controller(program)
+        seed = harness.seed if seed is None else int(seed)
+        self.brain = ProgramBrain(OnBackend(program, harness, backend.name), seed)
+        self.backend = backend
         self.fmt = backend.format
-        self.dt = float(ctrl.dt(control_hz))
-        self.steps = int(ctrl.euler_steps)
-        spec = NetworkSpec("controller", tuple(
-            (lay.name, q, None if lay.input is None else net.index[lay.input])
-            for q, lay in enumerate(net.layers)))
-        program = Program(templates=[lay.template for lay in net.layers], networks=[spec],
-                          array=tuple(ctrl.arrangement.shape), dt=self.dt, target="any")
-        self.machine = Machine(program, chip=backend)
-        self.backend = self.machine.backend
-        self.slot = network_slot(self.machine, spec)
-        self.shape = tuple(ctrl.arrangement.shape)
-        self.cells = ctrl.arrangement.index
-        x0 = ctrl.x0(np.random.default_rng(seed))
-        for q in range(len(net.layers)):
-            self.slot.set_state(q, self.backend.io_in(x0[q]).reshape(self.shape))
-        idx = net.index
-        self.sensor = None if ctrl.sensor_layer is None else idx[ctrl.sensor_layer]
-        (li, gi), (le, ge) = ctrl.drive["internal"], ctrl.drive["external"]
-        self.out_layers = (idx[li], idx[le])
+        self.cells = harness.index
+        self.needs_sensors = self.brain.needs_sensors
+        (_, gi), (_, ge) = self.layout.drive
         self.gains = np.array([gi] * 6 + [ge] * 6, float)
 
     def codes(self, values) -> np.ndarray:
         return fx.to_fixed(np.asarray(values, float), self.fmt.Fs)
 
-    def tick_codes(self, sensor_codes) -> np.ndarray:
-        """One control tick from sensor codes (LEGS order): the 12 actuator codes (internal
-        then external joints, LEGS order)."""
-        if self.sensor is not None:
-            u = np.zeros(self.shape[0] * self.shape[1])
-            u[self.cells] = fx.from_state(sensor_codes, self.fmt)
-            self.slot.set_input(self.sensor, u.reshape(self.shape))
-        self.slot.advance(self.steps * self.dt)
-        out = [np.ravel(self.slot.output(q))[self.cells] for q in self.out_layers]
+    def tick(self, sensors) -> np.ndarray:
+        """One tick of the program: its joint targets, as ``cnnum walk`` gets them."""
+        return self.brain.tick(sensors)
+
+    def state_codes(self) -> np.ndarray:
+        """The drive layers' states at the legs' cells (internal then external)."""
+        slot = self.brain.machine.slots[self.layout.slot]
+        out = [np.ravel(slot.output(layer))[self.cells] for layer, _ in self.layout.drive]
         return self.codes(np.concatenate(out))
+
+    def tick_codes(self, sensor_codes) -> np.ndarray:
+        """One control tick from sensor codes (LEGS order): the 12 actuator codes."""
+        self.tick(fx.from_state(np.asarray(sensor_codes), self.fmt))
+        return self.state_codes()
 
     def sensor_codes(self, sensors) -> np.ndarray:
         """Normalised joint angles on the chip's grid (``io_in``), as codes."""
@@ -75,21 +72,24 @@ class Vectors:
     reason: str = ""
 
 
-def record_random(brain: SlotBrain, ticks: int, seed: int = 0) -> Vectors:
-    """Random sensor codes (the whole grid, +-1 included) through the slot."""
+def record_random(brain: CodeBrain, ticks: int, seed: int = 0,
+                  full_range: bool = False) -> Vectors:
+    """Random sensor codes through the program: the grid's [-1, 1] (its ends included), or
+    with ``full_range`` every SB-bit code (beyond +-1 the chip's input clamps)."""
     rng = np.random.default_rng(seed)
     one = brain.fmt.one
+    lo, hi = fx.signed_limits(brain.fmt.state_bits) if full_range else (-one, one)
     vec = Vectors()
     for _ in range(ticks):
-        s = rng.integers(-one, one + 1, 6)
+        s = rng.integers(lo, hi + 1, 6)
         vec.sensors.append([int(v) for v in s])
         vec.actuators.append([int(v) for v in brain.tick_codes(s)])
     return vec
 
 
-def record_walk(ctrl, sim, backend, seed: int = 0, seconds: float | None = None) -> Vectors:
-    """A closed-loop walk with the fixed-point brain (the one physics loop,
-    :func:`cnnum.robot.episode.walk`), every tick's codes recorded."""
+def record_walk(make_brain, sim, seed: int = 0, seconds: float | None = None) -> Vectors:
+    """A closed-loop walk with the brain ``make_brain()`` builds (a :class:`CodeBrain`),
+    every tick's codes recorded; the targets are the program's own."""
     from ...robot.episode import walk
 
     vec = Vectors()
@@ -97,18 +97,17 @@ def record_walk(ctrl, sim, backend, seed: int = 0, seconds: float | None = None)
     class Recording:
         def __init__(self, brain):
             self.brain = brain
-            self.needs_sensors = brain.sensor is not None
+            self.needs_sensors = brain.needs_sensors
 
         def tick(self, sensors):
             b = self.brain
             s = b.sensor_codes(np.zeros(6) if sensors is None else sensors)
-            a = b.tick_codes(s)
+            targets = b.tick(sensors)
             vec.sensors.append([int(v) for v in s])
-            vec.actuators.append([int(v) for v in a])
-            return b.gains * fx.from_state(a, b.fmt)
+            vec.actuators.append([int(v) for v in b.state_codes()])
+            return targets
 
-    r = walk(lambda robot: Recording(SlotBrain(ctrl, backend, sim.control_hz, seed)), sim,
-             seed, seconds=seconds)
+    r = walk(lambda robot: Recording(make_brain()), sim, seed, seconds=seconds)
     if r["valid"]:
         vec.distance = float(r["distance"])
     else:

@@ -18,25 +18,28 @@ module cnnum_ctrl #(
     parameter GZB = 24,
     parameter NEAREST = 1,
     // cnn1: h = 0.08333333333333333 folded in: A = h*A + (1-h)*I, B = h*B, gz = rint(h*z*2^(FS+FT))
-    parameter [9*TB-1:0] CNN1_A = {12'hff3, 12'hfff, 12'h01c, 12'h007, 12'h1d3, 12'h001, 12'hfee, 12'hff6, 12'h013},
+    parameter [9*TB-1:0] CNN1_A = {12'hff3, 12'hffe, 12'h01c, 12'h007, 12'h1d3, 12'h001, 12'hfee, 12'hff6, 12'h013},
     parameter [9*TB-1:0] CNN1_B = {12'h00e, 12'hff8, 12'hff0, 12'h009, 12'hfe1, 12'hfd9, 12'h003, 12'hfee, 12'h017},
-    parameter [GZB-1:0] CNN1_GZ = 24'h000875,
+    parameter [GZB-1:0] CNN1_GZ = 24'h000855,
     parameter [6*SB-1:0] CNN1_X0 = {12'hff0, 12'hfd9, 12'h05c, 12'hfb7, 12'h05c, 12'h002},
     // cnn2: h = 0.08333333333333333 folded in: A = h*A + (1-h)*I, B = h*B, gz = rint(h*z*2^(FS+FT))
-    parameter [9*TB-1:0] CNN2_A = {12'hfee, 12'h010, 12'h019, 12'h002, 12'h1c7, 12'hffd, 12'hfe1, 12'hff5, 12'hfd5},
-    parameter [9*TB-1:0] CNN2_B = {12'hfde, 12'hfee, 12'h01c, 12'h019, 12'h017, 12'h01c, 12'hfed, 12'h00d, 12'h027},
-    parameter [GZB-1:0] CNN2_GZ = 24'h0028c7,
+    parameter [9*TB-1:0] CNN2_A = {12'hfee, 12'h010, 12'h018, 12'h002, 12'h1c7, 12'hffd, 12'hfe1, 12'hff5, 12'hfd5},
+    parameter [9*TB-1:0] CNN2_B = {12'hfde, 12'hfee, 12'h01c, 12'h018, 12'h017, 12'h01c, 12'hfee, 12'h00d, 12'h027},
+    parameter [GZB-1:0] CNN2_GZ = 24'h0028ab,
     parameter [6*SB-1:0] CNN2_X0 = {12'h008, 12'h034, 12'hf9f, 12'h00a, 12'hfed, 12'h043}
 ) (
     input  wire clk,
     input  wire rst,             // synchronous, active high: states <= X0
     input  wire tick,            // start a control tick (ignored while busy)
     input  wire [6*SB-1:0] sensor,   // leg i at [i*SB +: SB], legs FL FR ML MR BL BR
-    output wire [6*SB-1:0] act_int,  // internal joints: cnn1 at the legs' cells
-    output wire [6*SB-1:0] act_ext,  // external joints: cnn2 at the legs' cells
+    output reg  [6*SB-1:0] act_int,  // internal joints: cnn1 at the legs' cells (registered)
+    output reg  [6*SB-1:0] act_ext,  // external joints: cnn2 at the legs' cells (registered)
     output reg  busy,            // stepping
-    output reg  valid            // one cycle: the tick is done, act_* hold its result
+    output reg  valid            // one cycle: the tick is done; act_* change with it only
 );
+    // sensor codes beyond +-1.0 are clamped to it, as the chip's io_in does
+    localparam signed [SB-1:0] SENSOR_MAX = 1 << (SB - 2);
+    localparam signed [SB-1:0] SENSOR_MIN = -(1 << (SB - 2));
     reg  [SB-1:0] s0_[0:5];   // cnn1 states
     wire [SB-1:0] n0_[0:5];   // cnn1 next states
     reg  [SB-1:0] s1_[0:5];   // cnn2 states
@@ -105,25 +108,24 @@ module cnnum_ctrl #(
                 .un({s0_[0], s0_[2], s0_[1], s0_[3], s0_[5], s0_[4], s0_[0], s0_[2], s0_[1]}),
                 .xo(n1_[5]));
 
-    assign act_int[0*SB +: SB] = s0_[0];   // FL
-    assign act_int[1*SB +: SB] = s0_[3];   // FR
-    assign act_int[2*SB +: SB] = s0_[1];   // ML
-    assign act_int[3*SB +: SB] = s0_[4];   // MR
-    assign act_int[4*SB +: SB] = s0_[2];   // BL
-    assign act_int[5*SB +: SB] = s0_[5];   // BR
-    assign act_ext[0*SB +: SB] = s1_[0];   // FL
-    assign act_ext[1*SB +: SB] = s1_[3];   // FR
-    assign act_ext[2*SB +: SB] = s1_[1];   // ML
-    assign act_ext[3*SB +: SB] = s1_[4];   // MR
-    assign act_ext[4*SB +: SB] = s1_[2];   // BL
-    assign act_ext[5*SB +: SB] = s1_[5];   // BR
-
     integer i;
     always @(posedge clk) begin
         valid <= 1'b0;
         if (rst) begin
             for (i = 0; i < 6; i = i + 1) s0_[i] <= CNN1_X0[i*SB +: SB];
             for (i = 0; i < 6; i = i + 1) s1_[i] <= CNN2_X0[i*SB +: SB];
+            act_int[0*SB +: SB] <= CNN1_X0[0*SB +: SB];   // FL
+            act_int[1*SB +: SB] <= CNN1_X0[3*SB +: SB];   // FR
+            act_int[2*SB +: SB] <= CNN1_X0[1*SB +: SB];   // ML
+            act_int[3*SB +: SB] <= CNN1_X0[4*SB +: SB];   // MR
+            act_int[4*SB +: SB] <= CNN1_X0[2*SB +: SB];   // BL
+            act_int[5*SB +: SB] <= CNN1_X0[5*SB +: SB];   // BR
+            act_ext[0*SB +: SB] <= CNN2_X0[0*SB +: SB];   // FL
+            act_ext[1*SB +: SB] <= CNN2_X0[3*SB +: SB];   // FR
+            act_ext[2*SB +: SB] <= CNN2_X0[1*SB +: SB];   // ML
+            act_ext[3*SB +: SB] <= CNN2_X0[4*SB +: SB];   // MR
+            act_ext[4*SB +: SB] <= CNN2_X0[2*SB +: SB];   // BL
+            act_ext[5*SB +: SB] <= CNN2_X0[5*SB +: SB];   // BR
             for (i = 0; i < 6; i = i + 1) u_[i] <= {SB{1'b0}};
             busy <= 1'b0;
             count <= 16'd0;
@@ -134,14 +136,32 @@ module cnnum_ctrl #(
             if (count == 16'd1) begin
                 busy <= 1'b0;
                 valid <= 1'b1;
+                act_int[0*SB +: SB] <= n0_[0];   // FL
+                act_int[1*SB +: SB] <= n0_[3];   // FR
+                act_int[2*SB +: SB] <= n0_[1];   // ML
+                act_int[3*SB +: SB] <= n0_[4];   // MR
+                act_int[4*SB +: SB] <= n0_[2];   // BL
+                act_int[5*SB +: SB] <= n0_[5];   // BR
+                act_ext[0*SB +: SB] <= n1_[0];   // FL
+                act_ext[1*SB +: SB] <= n1_[3];   // FR
+                act_ext[2*SB +: SB] <= n1_[1];   // ML
+                act_ext[3*SB +: SB] <= n1_[4];   // MR
+                act_ext[4*SB +: SB] <= n1_[2];   // BL
+                act_ext[5*SB +: SB] <= n1_[5];   // BR
             end
         end else if (tick) begin
-            u_[0] <= sensor[0*SB +: SB];   // FL
-            u_[3] <= sensor[1*SB +: SB];   // FR
-            u_[1] <= sensor[2*SB +: SB];   // ML
-            u_[4] <= sensor[3*SB +: SB];   // MR
-            u_[2] <= sensor[4*SB +: SB];   // BL
-            u_[5] <= sensor[5*SB +: SB];   // BR
+            u_[0] <= ($signed(sensor[0*SB +: SB]) > SENSOR_MAX) ? SENSOR_MAX :
+                      (($signed(sensor[0*SB +: SB]) < SENSOR_MIN) ? SENSOR_MIN : sensor[0*SB +: SB]);   // FL
+            u_[3] <= ($signed(sensor[1*SB +: SB]) > SENSOR_MAX) ? SENSOR_MAX :
+                      (($signed(sensor[1*SB +: SB]) < SENSOR_MIN) ? SENSOR_MIN : sensor[1*SB +: SB]);   // FR
+            u_[1] <= ($signed(sensor[2*SB +: SB]) > SENSOR_MAX) ? SENSOR_MAX :
+                      (($signed(sensor[2*SB +: SB]) < SENSOR_MIN) ? SENSOR_MIN : sensor[2*SB +: SB]);   // ML
+            u_[4] <= ($signed(sensor[3*SB +: SB]) > SENSOR_MAX) ? SENSOR_MAX :
+                      (($signed(sensor[3*SB +: SB]) < SENSOR_MIN) ? SENSOR_MIN : sensor[3*SB +: SB]);   // MR
+            u_[2] <= ($signed(sensor[4*SB +: SB]) > SENSOR_MAX) ? SENSOR_MAX :
+                      (($signed(sensor[4*SB +: SB]) < SENSOR_MIN) ? SENSOR_MIN : sensor[4*SB +: SB]);   // BL
+            u_[5] <= ($signed(sensor[5*SB +: SB]) > SENSOR_MAX) ? SENSOR_MAX :
+                      (($signed(sensor[5*SB +: SB]) < SENSOR_MIN) ? SENSOR_MIN : sensor[5*SB +: SB]);   // BR
             busy <= 1'b1;
             count <= STEPS;
         end

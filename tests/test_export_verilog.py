@@ -238,7 +238,7 @@ def test_cli_exports_a_controller(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, message", [
     (["--chip", "ideal"], "needs a fixed-point chip"),
-    (["--chip", "castle12", "--format", "c"], "exports as --format verilog only"),
+    (["--chip", "castle12", "--name", "a b"], "is not an identifier"),
 ])
 def test_cli_errors_are_one_line(tmp_path, capsys, argv, message):
     from cnnum.cli.main import main

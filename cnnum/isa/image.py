@@ -9,8 +9,8 @@ header 64 bytes: magic ``CNNB``, format version u16, ISA version u16, flags u16
        array width u16 (0 x 0: any size), counts u16 templates, pool, ports, networks,
        symbols, u32 code words, dt f64 (0: the chip's default), settle tolerance f64,
        target profile name (16 bytes, NUL-padded ASCII)
-tables templates, constant pool (f64), ports, networks (see ``_write_*``), strings are
-       u8 length + ASCII bytes
+tables templates, constant pool (f64), ports, networks (:class:`_Writer`; every field and
+       offset: docs/image-format.md), strings are u8 length + ASCII bytes
 code   one u64 word per instruction (fields in isa/instructions.yaml)
 syms   optional: label name + u32 address
 crc    CRC-32 (zlib) of every byte before it

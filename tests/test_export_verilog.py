@@ -191,7 +191,7 @@ def test_rtl_matches_python_over_a_short_walk(tmp_path):
 @needs_iverilog
 def test_rtl_matches_python_over_the_full_20s_walk(tmp_path):
     vec = _walk(tmp_path, 20.0)                          # ~4 s: not marked slow
-    assert vec.distance > 1.0
+    assert round(vec.distance, 3) == 12.612              # the compiled program's walk
 
 
 @needs_iverilog
@@ -285,9 +285,10 @@ def test_yosys_resource_estimate(arch, tmp_path):
     res = verilog.tools.synthesize(tmp_path, design.name)
     assert res.generic["cells"] > 1000
     ffs = sum(v for k, v in res.ice40.items() if k.startswith("SB_DFF"))
-    # parallel: 2 layers x 6 cells x 12 bits of state, 6 x 12 of sensor input, 16-bit count,
-    # busy, valid; serial adds the next-state buffer, the accumulator and the tap counters
-    assert ffs <= (12 * 12 + 6 * 12 + 16 + 2 if arch == "parallel" else 450)
+    # parallel: 2 layers x 6 cells x 12 bits of state, 6 x 12 of sensor input, 12 x 12 of
+    # registered outputs, 16-bit count, busy, valid; serial adds the next-state buffer, the
+    # accumulator and the tap counters
+    assert ffs <= (12 * 12 + 6 * 12 + 12 * 12 + 16 + 2 if arch == "parallel" else 600)
     assert res.ice40.get("SB_LUT4", 0) > 0
 
 

@@ -7,7 +7,9 @@
 A controller export writes a folder: ``cnnum_cell.v`` (one cell's CASTLE-style update),
 ``NAME.v`` (the controller: every layer and cell, one Euler step per clock), ``NAME_tb.v``
 (a self-checking bench), ``sensor.memh`` / ``expect.memh`` (vectors recorded from the
-Python fixed-point backend over a closed-loop walk) and ``README.md`` (the port list).
+compiled program on the chip's machine over a closed-loop walk) and ``README.md`` (the port
+list). A controller is compiled first: the design and the vectors derive from its image,
+the one arithmetic every export format shares.
 
 As a registry format (``--format verilog`` on a program) it writes ``cnnum_cell.v`` and
 the program's templates folded for the chip as Verilog parameters (``NAME_templates.vh``).
@@ -209,13 +211,13 @@ Resources: `yosys -p "read_verilog cnnum_cell.v {d.name}.v; synth -top {d.name};
 | port | dir | width | meaning |
 |---|---|---|---|
 | `clk` | in | 1 | clock, rising edge |
-| `rst` | in | 1 | synchronous reset, active high: states <= `*_X0`, inputs <= 0 |
+| `rst` | in | 1 | synchronous reset, active high: states, `act_*` <= `*_X0`, inputs <= 0 |
 | `tick` | in | 1 | start a control tick: latches `sensor` (ignored while `busy`) |
-| `sensor` | in | 6*SB | sensor codes, leg i at `[i*SB +: SB]`, legs {legs} |
+| `sensor` | in | 6*SB | codes, leg i at `[i*SB +: SB]`, legs {legs}, clamped to +-2^{f.Fs} |
 | `act_int` | out | 6*SB | internal-joint codes (`{inn}` at the legs' cells) |
 | `act_ext` | out | 6*SB | external-joint codes (`{ext}` at the legs' cells) |
 | `busy` | out | 1 | stepping ({per_tick} clock cycles per tick) |
-| `valid` | out | 1 | one cycle: the tick is done; `act_*` hold it until the next one ends |
+| `valid` | out | 1 | one cycle: the tick is done; `act_*` (registers) change on this edge only |
 
 Codes are signed two's complement, SB = {f.state_bits} bits, +1.0 = 2^{f.Fs}. A sensor code is the
 normalised internal-joint angle on the chip's grid; a joint target (normalised) is gain *

@@ -41,8 +41,7 @@ def precheck(args, backend, controller: bool) -> None:
     if backend.kind != "fixed":
         raise ExportError(f"the verilog format needs a fixed-point chip (e.g. castle12); "
                           f"{backend.name} is {backend.kind or 'ideal'}", field="chip")
-    if args.output is not None:
-        check_folder(Path(args.output))
+    check_folder(output(args))
     if controller and _sets(args, "fixed.h"):
         from ...robot import load_controller_file
 
@@ -51,6 +50,15 @@ def precheck(args, backend, controller: bool) -> None:
             raise ExportError("--set fixed.h cannot be honoured: a discrete-time controller "
                               "runs at its own Euler step (1 / (control_hz x tau_s x "
                               "euler_steps))", field="--set")
+
+
+def output(args) -> Path:
+    """The folder to write: -o, else the program's name with _verilog."""
+    from . import default_output
+
+    if args.output is not None:
+        return Path(args.output)
+    return default_output(Path(args.program).name.split(".")[0] or "program")
 
 
 def _sets(args, key: str) -> bool:
@@ -85,12 +93,12 @@ def main(args, exp) -> int:
             raise ExportError(f"{(given or ['--arch'])[0]} needs a hexapod controller (a "
                               "controller .yaml, or a program 'cnnum compile' wrote)",
                               field="format")
-        written = write(exp, args.output)
+        written = write(exp, output(args))
         print(f"{written[0].parent}: verilog, cnnum_cell.v and the templates of {exp.name} "
               f"folded for chip {exp.chip}")
         return 0
     written, design, vectors = export_program(
-        exp.program, exp.harness, exp.backend, args.output, seconds=args.seconds,
+        exp.program, exp.harness, exp.backend, output(args), seconds=args.seconds,
         random_ticks=args.random_ticks, name=args.name or "cnnum_ctrl", arch=args.arch,
         origin=str(args.program))
     folder = written[0].parent

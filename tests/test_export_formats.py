@@ -247,11 +247,14 @@ def test_manifest_versions_codes_values_and_errors():
     assert smooth["A"]["requested"][1][1] == 1.3
     assert smooth["A"]["codes"][1][1] == 666 and smooth["A"]["values"][1][1] == 666 / 512
     assert smooth["A"]["errors"][1][1] == pytest.approx(666 / 512 - 1.3)
-    assert smooth["z"] == {"codes": -169, "values": -169 / 512, "requested": -0.33,
-                           "errors": pytest.approx(-169 / 512 + 0.33)}
+    z = {k: smooth["z"][k] for k in ("codes", "values", "requested", "errors")}
+    assert z == {"codes": -169, "values": -169 / 512, "requested": -0.33,
+                 "errors": pytest.approx(-169 / 512 + 0.33)}
     assert doc["quantisation"]["known"] is True
-    assert doc["quantisation"]["max_abs_error"] == pytest.approx(max(
+    # the storage grid's worst error; max_abs_error is the on-chip one (folded with h)
+    assert doc["quantisation"]["max_abs_grid_error"] == pytest.approx(max(
         abs(round(v * 512) / 512 - v) for v in (0.1, 1.3, 0.05, 0.2, 0.3, -0.33)))
+    assert doc["quantisation"]["max_abs_error"] > doc["quantisation"]["max_abs_grid_error"]
     assert manifest.decode(manifest.text(exp)) == exp.blob
 
 

@@ -20,9 +20,8 @@ from cnnum import backends
 from cnnum import fixedpoint as fx
 from cnnum.errors import ExportError
 from cnnum.export import verilog
-from cnnum.export.verilog.design import design_from_controller
-from cnnum.export.verilog.vectors import SlotBrain, record_random
-from cnnum.machine.networks import SteppedSlot
+from cnnum.export.verilog.design import compiled, design_from_controller
+from cnnum.export.verilog.vectors import CodeBrain, record_random
 from cnnum.robot import cnn_controller, cpg_controller, load_controller_file
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -76,15 +75,22 @@ def twin_run(design, sensor_codes, saturations=None):
     return out
 
 
+def SlotBrain(ctrl, backend, hz, seed):
+    """The controller compiled for the chip, run on its machine (codes in and out)."""
+    program, harness = compiled(ctrl, backend, hz, seed)
+    return CodeBrain(program, harness, backend, seed)
+
+
 def stepped_brain(ctrl, backend, hz, seed):
-    """The slot stepping every layer through ``backend.run`` (no fast simulator)."""
-    brain = SlotBrain(ctrl, backend, hz, seed)
-    inner = SteppedSlot(brain.backend, ctrl.network, brain.shape, brain.dt)
-    x0 = ctrl.x0(np.random.default_rng(seed))
-    for q in range(len(ctrl.network.layers)):
-        inner.set_state(q, brain.backend.io_in(x0[q]).reshape(brain.shape))
-    brain.slot.inner = inner
-    return brain
+    """The slot stepping every layer through ``backend.run`` (no fast simulator): the
+    machine's SteppedSlot."""
+    program, harness = compiled(ctrl, backend, hz, seed)
+    slow = backends.get(backend.profile, seed=seed)
+    slow.network_simulator = lambda *args: None
+    brain = CodeBrain(program, harness, slow, seed)
+    brain.tick_codes([0] * 6)
+    assert type(brain.brain.machine.slots[0].inner).__name__ == "SteppedSlot"
+    return CodeBrain(program, harness, slow, seed)
 
 
 CASES = {
@@ -185,7 +191,7 @@ def test_rtl_matches_python_over_a_short_walk(tmp_path):
 @needs_iverilog
 def test_rtl_matches_python_over_the_full_20s_walk(tmp_path):
     vec = _walk(tmp_path, 20.0)                          # ~4 s: not marked slow
-    assert vec.distance > 1.0
+    assert round(vec.distance, 3) == 12.612              # the compiled program's walk
 
 
 @needs_iverilog
@@ -232,7 +238,7 @@ def test_cli_exports_a_controller(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, message", [
     (["--chip", "ideal"], "needs a fixed-point chip"),
-    (["--chip", "castle12", "--format", "c"], "exports as --format verilog only"),
+    (["--chip", "castle12", "--name", "a b"], "is not an identifier"),
 ])
 def test_cli_errors_are_one_line(tmp_path, capsys, argv, message):
     from cnnum.cli.main import main
@@ -279,9 +285,10 @@ def test_yosys_resource_estimate(arch, tmp_path):
     res = verilog.tools.synthesize(tmp_path, design.name)
     assert res.generic["cells"] > 1000
     ffs = sum(v for k, v in res.ice40.items() if k.startswith("SB_DFF"))
-    # parallel: 2 layers x 6 cells x 12 bits of state, 6 x 12 of sensor input, 16-bit count,
-    # busy, valid; serial adds the next-state buffer, the accumulator and the tap counters
-    assert ffs <= (12 * 12 + 6 * 12 + 16 + 2 if arch == "parallel" else 450)
+    # parallel: 2 layers x 6 cells x 12 bits of state, 6 x 12 of sensor input, 12 x 12 of
+    # registered outputs, 16-bit count, busy, valid; serial adds the next-state buffer, the
+    # accumulator and the tap counters
+    assert ffs <= (12 * 12 + 6 * 12 + 12 * 12 + 16 + 2 if arch == "parallel" else 600)
     assert res.ice40.get("SB_LUT4", 0) > 0
 
 

@@ -1,12 +1,16 @@
-"""``cnnum export CONTROLLER.yaml --chip castle12 --format verilog -o DIR`` (the part of
-``cnnum export`` that takes a controller file; docs/verilog.md)."""
+"""``cnnum export ... --format verilog -o DIR`` (docs/verilog.md): a compiled hexapod
+controller (a controller file, compiled on the way, or a program ``cnnum compile`` wrote)
+gives the whole controller with a bench; any other program its templates as parameters."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 from ...errors import ExportError
-from . import export_controller, tools
+from . import NAME, export_program, tools, write  # noqa: F401  (NAME: the format, for callers)
+
+CONTROLLER_ONLY = (("seconds", "--seconds"), ("random_ticks", "--random-ticks"),
+                   ("check", "--check"), ("yosys", "--yosys"), ("dsp", "--dsp"))
 
 
 def is_controller(path) -> bool:
@@ -16,7 +20,8 @@ def is_controller(path) -> bool:
 def add_arguments(p) -> None:
     from ... import argtypes
 
-    g = p.add_argument_group("verilog export of a controller (PROGRAM = CONTROLLER.yaml)")
+    g = p.add_argument_group("verilog export of a hexapod controller (a controller .yaml, or "
+                             "a program 'cnnum compile' wrote)")
     g.add_argument("--seconds", type=argtypes.positive, default=None,
                    help="length of the closed-loop walk that records the bench's vectors "
                    "(default: the file's simulation.seconds)")
@@ -34,19 +39,9 @@ def add_arguments(p) -> None:
                    "iCE40 SB_MAC16 DSPs (synth_ice40 -dsp, UltraPlus parts)")
 
 
-# Options of a controller's Verilog export, and the value that means "not given".
-_CONTROLLER_ONLY = {"seconds": None, "random_ticks": 0, "arch": "parallel", "check": False,
-                    "yosys": False, "dsp": False}
-
-
 def check_arguments(args) -> None:
-    """Options that would be ignored are refused: they say the user meant something else."""
-    if not is_controller(args.program):
-        for dest, unset in _CONTROLLER_ONLY.items():
-            if getattr(args, dest) != unset:
-                raise ExportError("applies only to the verilog export of a controller "
-                                  "(PROGRAM = CONTROLLER.yaml)",
-                                  field="--" + dest.replace("_", "-"))
+    """Options that contradict each other are refused: they say the user meant something
+    else (options that need a controller are checked once the program is read)."""
     if args.dsp and not args.yosys:
         raise ExportError("needs --yosys (it chooses how Yosys maps multipliers)",
                           field="--dsp")
@@ -55,16 +50,71 @@ def check_arguments(args) -> None:
                           field="--seconds")
 
 
-def main(args, backend) -> int:
-    from .. import get
+def precheck(args, backend, controller: bool) -> None:
+    """What makes the export impossible, refused before anything is compiled or written."""
+    if backend.kind != "fixed":
+        raise ExportError(f"the verilog format needs a fixed-point chip (e.g. castle12); "
+                          f"{backend.name} is {backend.kind or 'ideal'}", field="chip")
+    check_folder(output(args))
+    if controller and _sets(args, "fixed.h"):
+        from ...robot import load_controller_file
 
-    if get(args.format).NAME != "verilog":
-        raise ExportError(f"a controller file exports as --format verilog only, not "
-                          f"{args.format!r}", field="format")
-    name = args.name or "cnnum_ctrl"
-    written, design, vectors = export_controller(
-        args.program, backend, args.output, seconds=args.seconds,
-        random_ticks=args.random_ticks, name=name, arch=args.arch)
+        ctrl = load_controller_file(args.program).controller
+        if ctrl.time == "discrete":
+            raise ExportError("--set fixed.h cannot be honoured: a discrete-time controller "
+                              "runs at its own Euler step (1 / (control_hz x tau_s x "
+                              "euler_steps))", field="--set")
+
+
+def output(args) -> Path:
+    """The folder to write: -o, else the program's name with _verilog."""
+    from . import default_output
+
+    if args.output is not None:
+        return Path(args.output)
+    return default_output(Path(args.program).name.split(".")[0] or "program")
+
+
+def _sets(args, key: str) -> bool:
+    return any(s.split("=", 1)[0].strip() == key for s in (args.chip_set or []))
+
+
+def check_folder(out: Path) -> None:
+    """An output folder must be new, empty, or one this export wrote before."""
+    if out.exists() and not out.is_dir():
+        raise ExportError("not a folder: the verilog export writes a folder", file=str(out))
+    if out.is_dir() and any(out.iterdir()) and not _ours(out):
+        raise ExportError("the folder exists and holds files that are not a cnnum verilog "
+                          "export: choose a new or empty folder", file=str(out))
+
+
+def _ours(out: Path) -> bool:
+    cell = out / "cnnum_cell.v"
+    try:
+        return cell.is_file() and cell.read_text().startswith("// Generated by cnnum")
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
+def main(args, exp) -> int:
+    """Export ``exp`` (a prepared Export) as Verilog with the options of ``args``."""
+    if exp.program.dt and _sets(args, "fixed.h"):
+        raise ExportError(f"--set fixed.h cannot be honoured: the program runs at its own "
+                          f".dt {exp.program.dt!r}", field="--set")
+    if exp.harness is None:
+        given = [flag for attr, flag in CONTROLLER_ONLY if getattr(args, attr)]
+        if given or args.arch != "parallel":
+            raise ExportError(f"{(given or ['--arch'])[0]} needs a hexapod controller (a "
+                              "controller .yaml, or a program 'cnnum compile' wrote)",
+                              field="format")
+        written = write(exp, output(args))
+        print(f"{written[0].parent}: verilog, cnnum_cell.v and the templates of {exp.name} "
+              f"folded for chip {exp.chip}")
+        return 0
+    written, design, vectors = export_program(
+        exp.program, exp.harness, exp.backend, output(args), seconds=args.seconds,
+        random_ticks=args.random_ticks, name=args.name or "cnnum_ctrl", arch=args.arch,
+        origin=str(args.program))
     folder = written[0].parent
     how = (f"{len(vectors.sensors)} ticks of random sensor codes" if args.random_ticks > 0
            else f"{len(vectors.sensors)} ticks of a walk"

@@ -41,7 +41,7 @@ def register(sub) -> None:
                    help="print each instruction, its operands and the memories it changed")
     p.add_argument("--vcd", metavar="TRACE.vcd", default=None, help="write a value-change "
                    "dump (GTKWave) of the program counter, registers, slots, flag and chip "
-                   "time per instruction")
+                   "time per instruction (default: none)")
     p.add_argument("--profile", action="store_true", help="print chip time per instruction "
                    "from the chip's timing model, the total and the frames per second")
     p.add_argument("--ticks", type=argtypes.count, default=1, help="control ticks (YIELDs) to run "

@@ -68,7 +68,7 @@ def main(args) -> int:
         export.get(args.input_format)
     if args.name is not None:
         export.check_identifier(args.name)
-    verilog_cli.check_arguments(args)
+    verilog_cli.check_arguments(args, fmt)
     _check_output(args, module)
     backend = backend_from_args(args)
     controller = verilog_cli.is_controller(args.program)

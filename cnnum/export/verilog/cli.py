@@ -39,9 +39,15 @@ def add_arguments(p) -> None:
                    "iCE40 SB_MAC16 DSPs (synth_ice40 -dsp, UltraPlus parts)")
 
 
-def check_arguments(args) -> None:
-    """Options that contradict each other are refused: they say the user meant something
-    else (options that need a controller are checked once the program is read)."""
+def check_arguments(args, fmt: str) -> None:
+    """Options that would be ignored, or contradict each other, are refused: they say the
+    user meant something else (whether the program is a hexapod controller is checked
+    once it is read)."""
+    if fmt != NAME:
+        for attr, flag in (*CONTROLLER_ONLY, ("arch", "--arch")):
+            if getattr(args, attr) not in (None, False, 0, "parallel"):
+                raise ExportError("applies only to --format verilog of a hexapod controller",
+                                  field=flag)
     if args.dsp and not args.yosys:
         raise ExportError("needs --yosys (it chooses how Yosys maps multipliers)",
                           field="--dsp")

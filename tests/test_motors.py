@@ -48,6 +48,27 @@ def test_a_lower_limit_is_held_too(files):
     assert r["joint_speed_max"] <= 1.05 * 3.0
 
 
+def test_the_servo_loop_commands_no_speed_beyond_the_limit(files, monkeypatch):
+    """Two guards hold the v2 limit: the servo loop clips the velocity it commands, and
+    PyBullet clamps each joint (maxJointVelocity). The joint speeds above show the pair;
+    here the servo loop's own clip, on every command of a walk that pushes against it."""
+    from cnnum.robot import world
+
+    f = files["evolved_v1"]          # the gait that overshot 6 rad/s on v1 motors
+    sim = dataclasses.replace(f.simulation, motors="v2", seconds=2.0)
+    commanded = []
+    real = world.p.setJointMotorControlArray
+
+    def spy(*args, **kw):
+        commanded.append(max(abs(v) for v in kw["targetVelocities"]))
+        return real(*args, **kw)
+
+    monkeypatch.setattr(world.p, "setJointMotorControlArray", spy)
+    run_episode(f.controller, sim, f.seed)
+    assert commanded and max(commanded) <= sim.motor_max_velocity
+    assert max(commanded) == sim.motor_max_velocity      # the loop does reach the limit
+
+
 def test_mass_factor_and_heading_change_the_world(files):
     sim = files["cpg_v2"].simulation
     base = build(sim)

@@ -46,6 +46,16 @@ def rk4_twin(layers, couplings, x, u, dt, steps):
     return x
 
 
+def simulate(net, u, x0, *, steps, dt, method="euler"):
+    """Layer "a" fed ``u``, both layers started at ``x0``, advanced ``steps`` steps."""
+    sim = net.simulator(u.shape)
+    sim.set_input("a", u)
+    sim.set_state("a", x0[0])
+    sim.set_state("b", x0[1])
+    sim.advance(steps=steps, dt=dt, method=method)
+    return sim
+
+
 @pytest.mark.parametrize("boundary", ["fixed 0.3", "zero-flux", "periodic"])
 @pytest.mark.parametrize("radius", [1, 2])
 @pytest.mark.parametrize("model", ["cy", "fsr"])
@@ -64,11 +74,7 @@ def test_layered_euler_matches_twin(boundary, radius, model, shape):
                   [Coupling("a", "b", coupling_kernel)])
     u = rng.uniform(-1, 1, shape)
     x0 = [rng.uniform(-1, 1, shape), rng.uniform(-1, 1, shape)]
-    sim = net.simulator(shape)
-    sim.set_input("a", u)
-    sim.set_state("a", x0[0])
-    sim.set_state("b", x0[1])
-    sim.advance(steps=7, dt=0.1)
+    sim = simulate(net, u, x0, steps=7, dt=0.1)
     grown = np.zeros((k, k))
     grown[radius - 1:radius + 2, radius - 1:radius + 2] = coupling_kernel
     want = euler_twin([(t1, None), (t2, 0)], [(0, 1, grown, "output")], x0, [u, None], 0.1, 7,
@@ -96,11 +102,7 @@ def test_mixed_boundaries_every_term_read_through_the_readers_boundary(first, se
                   [Coupling("a", "b", k_out), Coupling("b", "a", k_in, signal="input")])
     u = rng.uniform(-1, 1, shape)
     x0 = [rng.uniform(-1, 1, shape), rng.uniform(-1, 1, shape)]
-    sim = net.simulator(shape)
-    sim.set_input("a", u)
-    sim.set_state("a", x0[0])
-    sim.set_state("b", x0[1])
-    sim.advance(steps=6, dt=0.05, method=method)
+    sim = simulate(net, u, x0, steps=6, dt=0.05, method=method)
     layers = [(t1, None), (t2, 0)]
     couplings = [(0, 1, k_out, "output"), (1, 0, k_in, "input")]
     inputs = [u, np.zeros(shape)]

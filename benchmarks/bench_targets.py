@@ -11,7 +11,8 @@ Rows (G = giga cell-steps per second, best of alternating timings, load printed)
   independent fused multiply-adds per thread on every thread), as the fraction of the peak
   a 3x3 cell-step (9 multiply-adds) could reach;
 - ideal float64, same, target 30x the scipy loop;
-- analog with per-step noise (ace16k@3, its mismatch) at 128x128, target 2 G;
+- analog with per-step noise (ace16k@3, its mismatch) at 128x128, target 2 G, with the
+  profiles' splitmix64 noise and with ``analog.noise_generator=hash32``;
 - castle12 at 240x320, 3x3 dense and centre-only EDGE, target 2x the 2.0 G of 2026-12-14
   (4 G);
 - a radius-2 (5x5) dense template against the 3x3 one on the ideal kernel, per tap: a
@@ -168,13 +169,18 @@ def radius_row(reps, target):
             "per_tap_ratio": (b2 / 25) / (b1 / 9), "targets": {"per_tap_ratio_max": 1.0}}
 
 
+HASH32 = {"analog.noise_generator": "hash32"}
+
+
 def chip_rows(reps, seconds):
     rows = []
-    for chip, shape, name, target in (("ace16k@3", (128, 128), "dense", 2.0),
-                                      ("castle12@1", (240, 320), "dense", 4.0),
-                                      ("castle12@1", (240, 320), "EDGE", 4.0)):
-        r = bench_case(chip, None, shape, name, target, reps, seconds)
-        rows.append({"row": f"{chip} {name} {shape[0]}x{shape[1]}", "G": r["chip_Gcs"],
+    for chip, overrides, shape, name, target in (
+            ("ace16k@3", None, (128, 128), "dense", 2.0),
+            ("ace16k@3", HASH32, (128, 128), "dense", 2.0),
+            ("castle12@1", None, (240, 320), "dense", 4.0),
+            ("castle12@1", None, (240, 320), "EDGE", 4.0)):
+        r = bench_case(chip, overrides, shape, name, target, reps, seconds)
+        rows.append({"row": f"{r['chip']} {name} {shape[0]}x{shape[1]}", "G": r["chip_Gcs"],
                      "targets": {"G": target}})
     return rows
 

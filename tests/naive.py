@@ -355,12 +355,28 @@ def _field_sum(z):
     return ((z & m) + ((z >> _U64(16)) & m) + ((z >> _U64(32)) & m) + (z >> _U64(48)))
 
 
-def analog_noise(key, step, shape):
-    """The analog kernel's noise for one step before scaling: the four 16-bit fields of
-    splitmix64(cell counter), summed and centred (unit variance after / IRWIN_HALL_SD)."""
+def mix32(z):
+    """lowbias32 (C. Wellons) on a uint32 array: xorshift-multiply, wrapping mod 2^32."""
+    z = np.asarray(z, dtype=np.uint32)
+    z = (z ^ (z >> np.uint32(16))) * np.uint32(0x7FEB352D)
+    z = (z ^ (z >> np.uint32(15))) * np.uint32(0x846CA68B)
+    return z ^ (z >> np.uint32(16))
+
+
+def analog_noise(key, step, shape, generator="splitmix64"):
+    """The analog kernel's noise for one step before scaling, centred (unit variance
+    after / NOISE_SD[generator]). splitmix64: the four 16-bit fields of
+    splitmix64(k + cell), k = splitmix64(key ^ splitmix64(step)); hash32: the four 8-bit
+    fields of mix32(mix32(cell) ^ the low 32 bits of k + golden ratio)."""
+    cells = np.arange(shape[0] * shape[1]).reshape(shape)
     with np.errstate(over="ignore"):
         k = splitmix64(_U64(key) ^ splitmix64(np.array(step, dtype=_U64)))
-        z = splitmix64(k + np.arange(shape[0] * shape[1], dtype=_U64).reshape(shape))
+        if generator == "hash32":
+            low = np.uint32((int(k) + 0x9E3779B97F4A7C15) % 2**64 % 2**32)
+            z = mix32(mix32(cells.astype(np.uint32)) ^ low).astype(np.int64)
+            s = (z & 255) + ((z >> 8) & 255) + ((z >> 16) & 255) + (z >> 24)
+            return s.astype(float) - 4 * 255 / 2
+        z = splitmix64(k + cells.astype(_U64))
     return _field_sum(z).astype(float) - _IH_MEAN
 
 
@@ -376,15 +392,16 @@ def rail(v, x, level, slope):
 
 
 def analog_run(x, g, coef, taps, inv_tau, dt, noise_amp, key, r, kind, value, nsteps,
-               tol=0.0, sat=None, slope=0.0):
+               tol=0.0, sat=None, slope=0.0, generator="splitmix64"):
     """Up to ``nsteps`` FSR Euler-Maruyama sub-steps
     x <- clip(x + dt*inv_tau*(-x + sum_t coef[t] * x at offset taps[t] + g)
               + noise_amp * (centred noise), -1, 1)
     (``taps[t]`` = (di, dj) in the padded window, ``noise_amp`` as the kernel's:
-    noise * sqrt(dt) / IRWIN_HALL_SD). With ``tol > 0`` it stops after the first step
-    whose max |x_new - x| / dt is below ``tol``. Returns (x, steps done, max |dx/dt| of
-    the last step or NaN when not tracked). ``sat``: per-cell saturation levels with soft
-    ``slope`` (:func:`rail`) in place of the clip at +-1."""
+    noise * sqrt(dt) / NOISE_SD[generator], the noise :func:`analog_noise`'s). With
+    ``tol > 0`` it stops after the first step whose max |x_new - x| / dt is below ``tol``.
+    Returns (x, steps done, max |dx/dt| of the last step or NaN when not tracked).
+    ``sat``: per-cell saturation levels with soft ``slope`` (:func:`rail`) in place of
+    the clip at +-1."""
     x = np.array(x, dtype=float)
     h, w = x.shape
     done, last = 0, float("nan")
@@ -395,7 +412,7 @@ def analog_run(x, g, coef, taps, inv_tau, dt, noise_amp, key, r, kind, value, ns
             f = f + coef[t] * p[di:di + h, dj:dj + w]
         new = x + dt * inv_tau * f
         if noise_amp:
-            new = new + noise_amp * analog_noise(key, step, (h, w))
+            new = new + noise_amp * analog_noise(key, step, (h, w), generator)
         new = np.clip(new, -1.0, 1.0) if sat is None else rail(new, x, sat, slope)
         done += 1
         rate = float(np.max(np.abs(new - x))) / dt

@@ -13,7 +13,7 @@ from scipy import ndimage
 import cnnum
 from cnnum import backends
 from cnnum.backends.analog import NONIDEALITIES
-from cnnum.errors import InputError, TemplateError
+from cnnum.errors import InputError, ProfileError, TemplateError
 from cnnum.fixedpoint import SaturationWarning
 from cnnum.kernels.analog import IRWIN_HALL_SD, analog_run
 
@@ -85,6 +85,91 @@ def test_banding_does_not_change_the_result(kind, folded):
                                   folded=folded)[0], whole)
     expected, _, _ = _twin(x0, g, coef, inv_tau, kind, 23)
     assert np.allclose(whole, expected, rtol=0, atol=1e-12)
+
+
+def _random_run(rng, flat, generator, kind, live, folded, shaped, dtype, layout, tol, amp):
+    h, w = int(rng.integers(3, 60)), int(rng.integers(3, 50))
+    sub = np.random.default_rng(int(rng.integers(1 << 30)))
+    x = sub.uniform(-1, 1, (h, w)).astype(dtype)
+    g = sub.uniform(-.5, .5, (h, w)).astype(dtype)
+    coef = sub.uniform(-.5, .5, (len(live), h, w)).astype(dtype)
+    inv_tau = sub.uniform(.8, 1.2, (h, w)).astype(dtype)
+    taps = np.array([divmod(t, 3) for t in live], dtype=np.int64)
+    rails = {"sat": sub.uniform(0.7, 1.0, (h, w)), "slope": 0.3} if shaped else {}
+    if layout == "bands":
+        layout = (np.array([0, 1, h // 2, h]), 3, False)
+    done, last = analog_run(x, g, coef, taps, inv_tau, 0.05, amp, 99, 1,
+                            cnnum.Boundary(kind).code, 0.3, 19, tol, layout, folded=folded,
+                            generator=generator, flat=flat, **rails)
+    return x, done, last
+
+
+@pytest.mark.parametrize("generator", ["splitmix64", "hash32"])
+def test_flat_loops_give_the_states_of_row_loops_bit_for_bit(generator):
+    # Pictures from FLAT_CELLS cells on step a band in flat loops over its padded rows;
+    # every case of the kernel (both arithmetics, dense / sparse taps, rails, noise, both
+    # float widths, whole-array and banded plans, stop rule) against the row loops.
+    rng = np.random.default_rng(5)
+    cases = 0
+    for trial in range(48):
+        kind = ["fixed", "zero-flux", "periodic"][trial % 3]
+        live = [tuple(range(9)), (1, 3, 5, 7), (4,), (0, 4, 8)][trial // 3 % 4]
+        args = (kind, live, bool(trial % 2), trial % 5 == 0,
+                (np.float32, np.float64)[trial // 12 % 2],
+                (None, "bands")[trial // 24], (0.0, 0.5)[trial % 7 == 0],
+                (0.0, 0.01)[trial // 2 % 2])
+        state = rng.bit_generator.state
+        x, done, last = _random_run(rng, False, generator, *args)
+        rng.bit_generator.state = state
+        x_flat, done_flat, last_flat = _random_run(rng, True, generator, *args)
+        assert np.array_equal(x, x_flat) and done == done_flat, args
+        assert last == last_flat or (np.isnan(last) and np.isnan(last_flat)), args
+        cases += 1
+    assert cases == 48
+
+
+@pytest.mark.parametrize("kind", ["fixed", "periodic"])
+@pytest.mark.parametrize("live", [tuple(range(9)), (1, 3, 5, 7)])
+def test_hash32_noise_matches_the_numpy_twin(kind, live):
+    x0, g, coef, inv_tau = _kernel_case((33, 40))
+    taps = np.array([divmod(t, 3) for t in live], dtype=np.int64)
+    for flat in (False, True):
+        x = x0.copy()
+        analog_run(x, g, coef[list(live)], taps, inv_tau, 0.05, AMP, 99, 1,
+                   cnnum.Boundary(kind).code, 0.3, 9, 0.0, generator="hash32", flat=flat)
+        want, _, _ = naive.analog_run(x0, g, coef[list(live)], taps, inv_tau, 0.05, AMP, 99, 1,
+                                      cnnum.Boundary(kind).code, 0.3, 9, generator="hash32")
+        assert np.allclose(x, want, rtol=0, atol=1e-12)
+    other = naive.analog_noise(99, 3, (8, 8), "splitmix64")
+    assert not np.allclose(naive.analog_noise(99, 3, (8, 8), "hash32"), other)
+
+
+@pytest.mark.parametrize("generator", ["splitmix64", "hash32"])
+def test_each_noise_generator_is_centred_unit_and_uncorrelated(generator):
+    # 64 steps of a 96x96 picture (590k samples): Irwin-Hall with n = 4 has mean 0,
+    # variance 1 after NOISE_SD, kurtosis 3 - 6/(5*4) = 2.7; neighbours in space and in
+    # time are independent.
+    from cnnum.kernels.analog import NOISE_SD
+
+    n = np.stack([naive.analog_noise(7, s, (96, 96), generator) for s in range(64)])
+    n = n / NOISE_SD[generator]
+    se = 1 / np.sqrt(n.size)
+    assert abs(n.mean()) < 4 * se and abs(n.var() - 1) < 0.01
+    assert abs(np.mean(n**4) - 2.7) < 0.02
+    for a, b in ((n[:, :, 1:], n[:, :, :-1]), (n[:, 1:], n[:, :-1]), (n[1:], n[:-1])):
+        assert abs(np.corrcoef(a.ravel(), b.ravel())[0, 1]) < 4 * se
+
+
+def test_the_noise_generator_is_a_profile_setting_with_its_variance_kept():
+    # hash32 draws other noise at the same intensity per sqrt(tau) (the OU variance).
+    s, t = 0.1, cnnum.Template(A=0, B=0, z=0, model="fsr")
+    runs = [ace(noise=s, noise_generator=gen).run(t, None, np.zeros((128, 128)), t_end=6)
+            .output for gen in ("splitmix64", "hash32")]
+    for x in runs:
+        assert np.var(x) == pytest.approx(s**2 / 2 * (1 - np.exp(-12)), rel=0.05)
+    assert not np.array_equal(*runs)
+    with pytest.raises(ProfileError, match="noise_generator: must be one of"):
+        backends.get("ace16k", overrides={"analog.noise_generator": "xorshift"})
 
 
 def test_without_nonidealities_it_is_the_ideal_fsr_model():

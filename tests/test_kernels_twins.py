@@ -36,7 +36,8 @@ MODULES = sorted(p.stem for p in KERNELS.glob("*.py") if p.stem not in ("__init_
 # Names the package may use from a kernels module without declaring them: constants that
 # belong with a kernel's arguments but are no numerics (nothing to twin).
 ALLOWED = {
-    ("analog", "IRWIN_HALL_SD"): "the noise normaliser: callers pass noise * sqrt(dt) / it",
+    ("analog", "NOISE_SD"): "each noise generator's normaliser: callers pass "
+                            "noise * sqrt(dt) / it",
     ("layered", "EULER"): "the method code layered.run takes",
     ("layered", "RK4"): "the method code layered.run takes",
 }

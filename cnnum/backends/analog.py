@@ -25,7 +25,7 @@ import numpy as np
 from .. import fixedpoint as fx
 from ..chips import Profile
 from ..errors import InputError, TemplateError
-from ..kernels.analog import IRWIN_HALL_SD, analog_run
+from ..kernels.analog import NOISE_SD, analog_run
 from ..kernels.analog_memory import quantise, recalled, written
 from ..result import RunResult
 from ..stability import check_dt
@@ -226,7 +226,8 @@ class AnalogBackend(ChipMixin, Backend):
         nsteps, dt = self.plan_steps(t_end, dt)
         check_dt(template.A, dt, "euler", f"template {template.name}")
         return dict(g=g.astype(ft), coef=coef, taps=taps, inv_tau=eff["inv_tau"].astype(ft),
-                    dt=dt, nsteps=nsteps, amp=self.params["noise"] * np.sqrt(dt) / IRWIN_HALL_SD)
+                    dt=dt, nsteps=nsteps,
+                    amp=self.params["noise"] * np.sqrt(dt) / NOISE_SD[self.noise_generator])
 
     def _steps(self, template, p, x, nsteps, tol):
         """``nsteps`` sub-steps from ``x`` (updated in place) on the next run's noise."""
@@ -237,7 +238,7 @@ class AnalogBackend(ChipMixin, Backend):
                           key, template.radius, template.boundary.code,
                           template.boundary.value, nsteps, 0.0 if tol is None else float(tol),
                           folded=self.params.get("integrator", "folded") == "folded",
-                          **self.rail_arguments(x.shape))
+                          generator=self.noise_generator, **self.rail_arguments(x.shape))
 
     def _frozen_steps(self, template, u, x0, t_end, dt, method, tol, frozen, limit, step):
         """The base class's masked steps (each sub-step a run of its own for the noise,
@@ -272,6 +273,11 @@ class AnalogBackend(ChipMixin, Backend):
                          method="euler", settled=settled,
                          settle_time=done * dt if settled else None, max_rate=float(rate),
                          chip=self.name, counters={"run": self.runs - 1})
+
+    @property
+    def noise_generator(self) -> str:
+        """The picture kernel's noise generator (``analog.noise_generator``)."""
+        return self.params.get("noise_generator", "splitmix64")
 
     def rail_arguments(self, shape) -> dict:
         """The kernel's ``sat``/``slope`` arguments for a picture of ``shape``: empty

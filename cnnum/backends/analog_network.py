@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kernels.analog import IRWIN_HALL_SD, analog_run
+from ..kernels.analog import NOISE_SD, analog_run
 from ..kernels.smallnet import fold_input, small_fsr_run
 from ..stability import check_dt
 from .chip import padded
@@ -55,7 +55,8 @@ class AnalogNetwork:
                 "coef": np.ascontiguousarray(eff["A"][live], dtype=self.ft), "taps": taps,
                 "inv_tau": eff["inv_tau"].astype(self.ft),
                 "src": None if lay.input is None else net.index[lay.input]})
-        self.noise = backend.params["noise"] * np.sqrt(self.dt) / IRWIN_HALL_SD
+        self.noise = backend.params["noise"] * np.sqrt(self.dt) / NOISE_SD[
+            backend.noise_generator]
         n = len(net.layers)
         self.x = [np.zeros(self.shape) for _ in range(n)]
         self.y = [np.zeros(self.shape) for _ in range(n)]
@@ -95,7 +96,8 @@ class AnalogNetwork:
                 be.runs += 1
                 t = L["t"]
                 analog_run(x, g, L["coef"], L["taps"], L["inv_tau"], self.dt, self.noise, key,
-                           L["r"], t.boundary.code, t.boundary.value, 1, 0.0)
+                           L["r"], t.boundary.code, t.boundary.value, 1, 0.0,
+                           generator=be.noise_generator)
                 state = x.astype(np.float64)
                 self.x[q], self.y[q] = state, state.copy()
 

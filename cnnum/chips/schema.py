@@ -140,6 +140,13 @@ SCHEMA = {
                                  "counter-based noise of (chip instance, write, cell), "
                                  "the same statistics, 12x cheaper for six cells "
                                  "(benchmarks/bench_lam_write.py)"),
+        "noise_generator": Field("choice", "splitmix64", choices=("splitmix64", "hash32"),
+                                 doc="the generator of a picture transient's state noise, "
+                                 "counter-based per (run, step, cell): splitmix64 (every "
+                                 "profile): four 16-bit fields of a 64-bit hash summed; "
+                                 "hash32: four 8-bit fields of a 32-bit hash, the same "
+                                 "variance, cheaper to vectorise (benchmarks/bench_targets.py); "
+                                 "networks in continuous time keep their own"),
         "lam_decay_per_s": _f(0.0, 0, None, "relative decay rate of a stored LAM value"),
         "lam_droop_to": _f(0.0, -1, 1, "the level a stored LAM value leaks towards (0: v1-v3; "
                            "a rail, -1 or 1, where the storage node leaks to a supply)"),

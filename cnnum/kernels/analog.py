@@ -7,17 +7,26 @@ computed either folded, as clip(sum_t C_t x_t + G + noise) with dt/tau and the l
 into C and G once per run (profile versions 1-2), or unfolded, as written above
 (``folded=False``): in float32 the folded products round, so a cell whose derivative is
 exactly 0 (a zero-margin cell) drifts and can start a wave, an error of the model's own
-arithmetic, not the chip's; unfolded, an exact 0 stays exact. A dense 3x3 template takes
-one fused pass per row (products in registers, noise, clip); other templates one pass per
-live tap.
+arithmetic, not the chip's; unfolded, an exact 0 stays exact.
 ``g`` holds the per-cell B (*) u + z + offset, computed once per run. Only the taps whose
 nominal coefficient is non-zero are listed (``taps``), so sparse templates stay cheap.
 
-The noise ``n`` is counter-based: a splitmix64 hash of (run key, step, cell) gives 64
-random bits, read as four 16-bit uniforms whose centred sum (Irwin-Hall, n = 4) has unit
-variance and near-Gaussian shape (kurtosis 2.7, tails cut at 3.5 sigma). Counter-based
-noise is deterministic for a key whatever the thread schedule, and vectorises. The
-slow twin is ``tests/naive.py::analog_run``.
+Why it is fast: a dense 3x3 template with the FSR clip, on pictures of FLAT_CELLS cells
+and more, steps each band in one fused flat pass (:func:`_analog_flat`: products in
+registers, noise, clip), the padded rows and the per-cell arrays (laid out the same way
+once per run) used as one array; per-row loops of 128 cells spent half their time
+entering and leaving the loop. Other templates (and tiny arrays) step row by row, one pass
+per live tap (:func:`_analog_row`). Both give the same states.
+
+The noise ``n`` is counter-based: a hash of (run key, step, cell) gives random bits whose
+four fields, summed and centred (Irwin-Hall, n = 4), have unit variance after NOISE_SD and
+near-Gaussian shape (kurtosis 2.7, tails cut at 3.5 sigma). Two generators (the
+profile's ``analog.noise_generator``): splitmix64 (every profile) reads four 16-bit
+fields of a 64-bit hash; hash32 four 8-bit fields of a 32-bit one (mix32 of the cell's
+mixed number xor the step's key), about three times cheaper because AVX2 multiplies
+32-bit lanes natively and 64-bit ones not at all. Counter-based noise is deterministic for
+a key whatever the thread schedule or banding, and vectorises. The slow twin is
+``tests/naive.py::analog_run``.
 """
 
 from __future__ import annotations
@@ -25,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from .banding import banded_run, buffers, chip_driver, given, plan, wrap
-from .config import jit
+from .config import PERIODIC, jit
 
 __all__ = ["analog_run"]
 
@@ -39,6 +48,14 @@ _S32, _S48 = np.uint64(32), np.uint64(48)
 IRWIN_HALL_MEAN = 4 * 65535 / 2
 IRWIN_HALL_SD = float(np.sqrt(4 * (65536.0**2 - 1) / 12))
 _IH_MEAN32 = np.float32(IRWIN_HALL_MEAN)
+# hash32: four 8-bit fields of a 32-bit hash
+_U32 = np.uint32
+_K1, _K2 = _U32(0x7FEB352D), _U32(0x846CA68B)
+_V8, _V15, _V16, _V24 = _U32(8), _U32(15), _U32(16), _U32(24)
+_MASK8, _LOW32 = _U32(0xFF), np.uint64(0xFFFFFFFF)
+_IH8_MEAN32 = np.float32(4 * 255 / 2)
+# The standard deviation of each generator's centred sum (divide the noise amplitude by it).
+NOISE_SD = {"splitmix64": IRWIN_HALL_SD, "hash32": float(np.sqrt(4 * (256.0**2 - 1) / 12))}
 
 
 @jit()
@@ -56,55 +73,136 @@ def step_key(key, step):
 
 @jit()
 def _analog_rows(L, Ln, p0, p1, shift, h, own0, own1, step, params, acc):
-    dense = params[6]
-    for p in range(p0, p1):
-        if dense:
-            _analog_row3(L, Ln, p, wrap(p + shift, h), step, params, acc)
-        else:
+    if params[11]:    # flat
+        _analog_flat(L, Ln, p0, p1, shift, step, params, acc)
+    else:
+        for p in range(p0, p1):
             _analog_row(L, Ln, p, wrap(p + shift, h), step, params, acc)
     return 0
 
 
+# --- the unit noise: a cell's centred Irwin-Hall sum, from its counter --------------------
+# Each written out so that the loops calling them vectorise (a call would stop that).
+
+@jit(inline="always")
+def _noise64(base, cell):
+    """splitmix64 of base + cell, its four 16-bit fields summed and centred."""
+    z = base + np.uint64(cell)
+    z = (z ^ (z >> _S30)) * _M1
+    z = (z ^ (z >> _S27)) * _M2
+    z = z ^ (z >> _S31)
+    s = (z & _MASK16) + ((z >> _S16) & _MASK16) + ((z >> _S32) & _MASK16) + (z >> _S48)
+    return np.float32(np.int32(s)) - _IH_MEAN32
+
+
+@jit(inline="always")
+def mix32(z):
+    """A bijective 32-bit hash (xorshift-multiply, constants of C. Wellons' lowbias32);
+    every step truncated to 32 bits (numba would widen it to 64)."""
+    z = _U32(_U32(z ^ (z >> _V16)) * _K1)
+    z = _U32(_U32(z ^ (z >> _V15)) * _K2)
+    return _U32(z ^ (z >> _V16))
+
+
+@jit(inline="always")
+def _noise32(base, cell):
+    """mix32 of base ^ the cell's mixed number, its four 8-bit fields summed and centred
+    (eight lanes to a vector where the 64-bit hash has four, and 32-bit multiplies)."""
+    z = mix32(_U32(base ^ cell))
+    s = (_U32(z & _MASK8) + _U32((z >> _V8) & _MASK8) + _U32((z >> _V16) & _MASK8)
+         + _U32(z >> _V24))
+    return np.float32(np.int32(s)) - _IH8_MEAN32
+
+
 @jit()
-def _analog_row3(L, Ln, p, gi, step, params, acc):
-    """r = 1 with all nine taps in row-major order: the products in registers."""
-    g, coef, taps, amp, key, r, dense, folded, rate, sat, slope, shaped = params
-    w = acc.shape[0]
-    # Indexed, not sliced: nine coefficient views per 128-cell row cost more than the row.
-    # One fused pass: products, noise, clip.
-    out = Ln[p, 1:1 + w]
-    base = step_key(key, step) + np.uint64(gi * w) + _GOLDEN
-    noisy = amp > 0.0
-    for j in range(w):
-        v = (g[gi, j] + coef[0, gi, j] * L[p - 1, j] + coef[1, gi, j] * L[p - 1, j + 1]
-             + coef[2, gi, j] * L[p - 1, j + 2] + coef[3, gi, j] * L[p, j]
-             + coef[4, gi, j] * L[p, j + 1] + coef[5, gi, j] * L[p, j + 2]
-             + coef[6, gi, j] * L[p + 1, j] + coef[7, gi, j] * L[p + 1, j + 1]
-             + coef[8, gi, j] * L[p + 1, j + 2])
-        if not folded:
-            v = L[p, j + 1] + rate[gi, j] * (v - L[p, j + 1])
-        if noisy:
-            z = base + np.uint64(j)
-            z = (z ^ (z >> _S30)) * _M1
-            z = (z ^ (z >> _S27)) * _M2
-            z = z ^ (z >> _S31)
-            s = (z & _MASK16) + ((z >> _S16) & _MASK16) + ((z >> _S32) & _MASK16) \
-                + (z >> _S48)
-            v += amp * (np.float32(np.int32(s)) - _IH_MEAN32)
-        if shaped:
-            out[j] = rail(v, L[p, j + 1], sat[gi, j], slope)
-        else:
-            v = -1.0 if v < -1.0 else v
-            out[j] = 1.0 if v > 1.0 else v
+def _noise_into(nz, base, base32, cells, n, gen32):
+    """The unit noise of the n cells numbered ``cells`` (mixed numbers for hash32). A
+    function of its own, not inlined: the flat and the row steps share one compiled copy
+    of each generator's loop (a second copy would cost a second of compile)."""
+    if gen32:
+        for j in range(n):
+            nz[j] = _noise32(base32, cells[j])
+    else:
+        for j in range(n):
+            nz[j] = _noise64(base, cells[j])
+
+
+@jit(inline="always")
+def _drive3(g, c, y0, y1, y2, j):
+    """g + the nine taps of a dense 3x3 template at flat cell j, in _analog_row's order
+    (c: the nine coefficient views)."""
+    return (g[j] + c[0][j] * y0[j] + c[1][j] * y0[j + 1] + c[2][j] * y0[j + 2]
+            + c[3][j] * y1[j] + c[4][j] * y1[j + 1] + c[5][j] * y1[j + 2]
+            + c[6][j] * y2[j] + c[7][j] * y2[j + 1] + c[8][j] * y2[j + 2])
+
+
+@jit(inline="always")
+def _clip(v):
+    v = -1.0 if v < -1.0 else v
+    return 1.0 if v > 1.0 else v
+
+
+@jit(inline="always")
+def _dense_pass(out, g, c, y0, y1, y2, own, rf, nz, k, folded, amp):
+    """k cells of a dense 3x3 step: the products in registers, noise, clip. Every array
+    is a view starting at the first cell, so the loops index plainly. Without noise nz
+    holds zeros (one loop per arithmetic, not two: each costs compile time; adding +0
+    changes nothing but a -0 state into +0)."""
+    # One loop per arithmetic: a branch inside the loop keeps it from vectorising.
+    if folded:
+        for j in range(k):
+            out[j] = _clip(_drive3(g, c, y0, y1, y2, j) + amp * nz[j])
+    else:
+        for j in range(k):
+            v = _drive3(g, c, y0, y1, y2, j)
+            out[j] = _clip(own[j] + rf[j] * (v - own[j]) + amp * nz[j])
+
+
+@jit()
+def _analog_flat(L, Ln, p0, p1, shift, step, params, acc):
+    """Rows p0..p1-1 of a dense 3x3 step as flat loops: the padded rows used as one
+    array, so each loop runs over the whole band at once (per-row loops of 128 cells
+    spent half their time getting in and out of the loop). The frame cells between rows
+    get throw-away values, which the driver then overwrites by the boundary rule. The
+    per-cell arrays come in the same padded layout with ``hh`` halo rows
+    (:func:`analog_run`), the noise counters' cell numbers in ``cells``. The same
+    arithmetic in the same order as :func:`_analog_row`: the same states (but for the
+    sign of a zero, see :func:`_dense_pass`)."""
+    g, coef, amp, key, folded, rate, hh, cells, gen32 = (
+        params[0], params[1], params[3], params[4], params[6], params[7], params[12],
+        params[13], params[14])
+    wp = L.shape[1]
+    w = wp - 2
+    a, b = p0 * wp + 1, (p1 - 1) * wp + 1 + w
+    n = b - a
+    q = a + (shift + hh) * wp           # the per-cell arrays' flat index of cell a
+    m = coef.shape[1] * wp              # one coefficient plane
+    Lf, cf = L.reshape(-1), coef.reshape(-1)
+    gf, cid = g.reshape(-1)[q:], cells.reshape(-1)[q:]
+    out, own = Ln.reshape(-1)[a:b], Lf[a:]
+    rf = gf if folded else rate.reshape(-1)[q:]
+    base = step_key(key, step) + _GOLDEN
+    nz = acc[:n]                        # the noise of the range (zeros without)
+    if amp > 0.0:
+        _noise_into(nz, base, _U32(base & _LOW32), cid, n, gen32)
+    else:
+        for j in range(n):
+            nz[j] = 0.0
+    # Nine 1-D views: a 2-D slice has run-time strides and keeps the loop scalar.
+    c = (cf[q:], cf[m + q:], cf[2 * m + q:], cf[3 * m + q:], cf[4 * m + q:],
+         cf[5 * m + q:], cf[6 * m + q:], cf[7 * m + q:], cf[8 * m + q:])
+    _dense_pass(out, gf, c, Lf[a - wp - 1:], Lf[a - 1:], Lf[a + wp - 1:], own, rf, nz, n,
+                folded, amp)
 
 
 @jit()
 def _analog_row(L, Ln, p, gi, step, params, acc):
-    """One sub-step of local padded row p (array row gi); see :mod:`cnnum.kernels.banding`.
-    ``coef`` and ``g`` come folded (see :func:`analog_run`); ``amp`` is
-    noise * sqrt(dt) / IRWIN_HALL_SD."""
-    g, coef, taps, amp, key, r, dense, folded, rate, sat, slope, shaped = params
-    w = acc.shape[0]
+    """One sub-step of local padded row p (array row gi) on pictures too small for the
+    flat loops; see :mod:`cnnum.kernels.banding`. ``coef`` and ``g`` come folded (see
+    :func:`analog_run`); ``amp`` is noise * sqrt(dt) / the generator's IH_SD."""
+    (g, coef, taps, amp, key, r, folded, rate, sat, slope, shaped, flat, hh, cells,
+     gen32) = params
+    w = acc.shape[0] // 2
     grow = g[gi]
     for j in range(w):
         acc[j] = grow[j]
@@ -113,17 +211,30 @@ def _analog_row(L, Ln, p, gi, step, params, acc):
         c = coef[t, gi]
         for j in range(w):
             acc[j] += c[j] * src[j]
+    own = L[p, r:r + w]
     if not folded:
-        own = L[p, r:r + w]
         rrow = rate[gi]
         for j in range(w):
             acc[j] = own[j] + rrow[j] * (acc[j] - own[j])
-    _noise_and_clip(Ln, p, gi, step, amp, key, acc)
-    if shaped:    # shaped rails: redo the clip from the unclipped states
-        own = L[p, r:r + w]
-        out = Ln[p, r:r + w]
+    if amp > 0.0:
+        nz = acc[w:]
+        numbers = np.empty(w, dtype=np.uint32)      # tiny pictures only: a heap row is cheap
+        for j in range(w):
+            numbers[j] = _U32(gi * w + j)
+        if gen32:
+            for j in range(w):
+                numbers[j] = mix32(numbers[j])
+        base = step_key(key, step) + _GOLDEN
+        _noise_into(nz, base, _U32(base & _LOW32), numbers, w, gen32)
+        for j in range(w):
+            acc[j] += amp * nz[j]
+    out = Ln[p, r:r + w]
+    if shaped:
         for j in range(w):
             out[j] = rail(acc[j], own[j], sat[gi, j], slope)
+    else:
+        for j in range(w):
+            out[j] = _clip(acc[j])
 
 
 @jit()
@@ -141,44 +252,26 @@ def rail(v, x, level, slope):
     return v
 
 
-@jit()
-def _noise_and_clip(Ln, p, gi, step, amp, key, acc):
-    """Add the step's noise to the new states in ``acc`` (left there, unclipped) and clip
-    them into row p of Ln."""
-    w = acc.shape[0]
-    r = (Ln.shape[1] - w) // 2
-    if amp > 0.0:
-        # splitmix64 written out (a call would stop vectorisation); the noise of a cell
-        # depends only on (key, step, cell), never on the banding.
-        base = step_key(key, step) + np.uint64(gi * w) + _GOLDEN
-        for j in range(w):
-            z = base + np.uint64(j)
-            z = (z ^ (z >> _S30)) * _M1
-            z = (z ^ (z >> _S27)) * _M2
-            z = z ^ (z >> _S31)
-            s = (z & _MASK16) + ((z >> _S16) & _MASK16) + ((z >> _S32) & _MASK16) \
-                + (z >> _S48)
-            acc[j] += amp * (np.float32(np.int32(s)) - _IH_MEAN32)
-    out = Ln[p, r:r + w]
-    for j in range(w):  # FSR: the state is clipped to [-1, 1] every step
-        v = acc[j]
-        v = -1.0 if v < -1.0 else v
-        out[j] = 1.0 if v > 1.0 else v
-
-
 ANALOG_ROWS = chip_driver("analog", _analog_rows)   # the driver's copy for these rows
 
 
 def analog_run(x, g, coef, taps, inv_tau, dt, noise_amp, key, r, kind, value, nsteps, tol,
-               layout=None, folded=True, sat=None, slope=0.0):
+               layout=None, folded=True, sat=None, slope=0.0, generator="splitmix64",
+               flat=None):
     """Run up to ``nsteps`` sub-steps in place on the state ``x`` (H, W; float32 or
     float64, every other array in the same dtype). ``coef``: (taps, H, W) per-cell A of
-    the listed ``taps`` ((di, dj) rows); ``noise_amp``: noise * sqrt(dt) / IRWIN_HALL_SD.
+    the listed ``taps`` ((di, dj) rows); ``noise_amp``: noise * sqrt(dt) /
+    NOISE_SD[generator] (``generator``: 'splitmix64' or 'hash32', see the module doc).
     Stops after the first step whose max |dx/dt| is below ``tol`` (0: never, not
     tracked). ``layout``: (bands, kmax, whole) instead of the automatic plan (tests).
     ``folded``: the arithmetic of the module doc. ``sat`` (H, W): each cell's saturation
-    level, with soft slope ``slope`` (:func:`rail`); None: the FSR clip at +-1. Returns
-    (steps done, max |dx/dt| of the last step or NaN)."""
+    level, with soft slope ``slope`` (:func:`rail`); None: the FSR clip at +-1. ``flat``:
+    whether a dense 3x3 template with the FSR clip steps bands in flat loops
+    (:func:`_analog_flat`; None: on pictures of at least FLAT_CELLS cells; the same
+    states either way). Returns (steps done, max |dx/dt| of
+    the last step or NaN)."""
+    if generator not in NOISE_SD:
+        raise ValueError(f"analog_run: unknown noise generator {generator!r}")
     h, w = x.shape
     ft = x.dtype.type
     rate = dt * inv_tau.astype(np.float64)
@@ -200,14 +293,55 @@ def analog_run(x, g, coef, taps, inv_tau, dt, noise_amp, key, r, kind, value, ns
         G = np.ascontiguousarray(g, dtype=ft)
         R = np.ascontiguousarray(rate, dtype=ft)
     layout = plan(h, w, r, nsteps, tol > 0) if layout is None else given(layout)
-    scratch = buffers(h, w, r, layout, x.dtype)
+    X, Ya, Yb, acc, mx, counts, done_t = buffers(h, w, r, layout, x.dtype)
     taps = np.ascontiguousarray(taps, dtype=np.int64)
-    dense = r == 1 and taps.shape == (9, 2) and bool(np.all(taps == np.array(
+    # A dense 3x3 template with the FSR clip: flat fused passes (products in registers).
+    dense = sat is None and r == 1 and taps.shape == (9, 2) and bool(np.all(taps == np.array(
         [divmod(t, 3) for t in range(9)])))
     S = (np.ones((1, 1), dtype=ft) if sat is None
          else np.ascontiguousarray(np.broadcast_to(sat, (h, w)), dtype=ft))
-    params = (G, C, taps, ft(noise_amp), np.uint64(key), r, dense, bool(folded), R, S,
-              ft(slope), sat is not None)
+    gen32 = generator == "hash32"
+    flat = dense and (h * w >= FLAT_CELLS if flat is None else bool(flat))
+    hh = 0
+    cells = np.zeros((1, 1), dtype=np.uint32)
+    if flat:
+        hh = 0 if layout[2] else layout[1] * r
+        numbers = np.arange(h * w, dtype=np.uint32).reshape(h, w)
+        cells = _padded(_mixed(numbers) if gen32 else numbers, r, hh, kind)
+        G, C = _padded(G, r, hh, kind), _padded(C, r, hh, kind)
+        R = R if folded else _padded(R, r, hh, kind)
+        acc = np.zeros((acc.shape[0], Ya.shape[1] * Ya.shape[2]), dtype=x.dtype)   # noise
+    else:
+        acc = np.zeros((acc.shape[0], 2 * w), dtype=x.dtype)    # the sums, the noise
+    params = (G, C, taps, ft(noise_amp), np.uint64(key), r, bool(folded), R, S, ft(slope),
+              sat is not None, flat, hh, cells, gen32)
     done, _, last = banded_run(ANALOG_ROWS, x, params, r, kind, ft(value), layout, nsteps,
-                               float(tol) * float(dt), scratch)
+                               float(tol) * float(dt), (X, Ya, Yb, acc, mx, counts, done_t))
     return int(done), float(last) / float(dt)
+
+
+# Pictures from this many cells on step in flat loops (below it, as in the tiny networks
+# of a stepped network slot, laying the per-cell arrays out again for each run of a step
+# or two would cost more than the loops save).
+FLAT_CELLS = 256
+
+
+def _mixed(numbers):
+    """hash32's cell numbers: mix32 of each (numpy twin of the kernel's, uint32 wraps)."""
+    z = numbers.astype(np.uint32)
+    z = (z ^ (z >> np.uint32(16))) * _K1
+    z = (z ^ (z >> np.uint32(15))) * _K2
+    return z ^ (z >> np.uint32(16))
+
+
+def _padded(a, r, hh, kind):
+    """A per-cell array (..., H, W) in the band buffers' flat layout: rows of W + 2r
+    cells, the interior at column r, zeros in the frame columns, with ``hh`` rows above
+    and below for the halos (wrapped when periodic, else the edge rows: a band never
+    computes rows outside the array there)."""
+    h, w = a.shape[-2:]
+    rows = np.arange(-hh, h + hh)
+    rows = rows % h if kind == PERIODIC else np.clip(rows, 0, h - 1)
+    out = np.zeros(a.shape[:-2] + (h + 2 * hh, w + 2 * r), dtype=a.dtype)
+    out[..., r:r + w] = a[..., rows, :]
+    return out

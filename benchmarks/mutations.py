@@ -118,6 +118,15 @@ MUTANTS = [
            "acc = g << gshift", "acc = gz[q, c] + _int_gather(Bq[q], prev[s], table, fill, c)",
            ("tests/test_kernels_smallnet.py", "tests/test_export_verilog.py"),
            "a layer reading a layer keeps its g whole on castle12 v3"),
+    # added 2026-12-22
+    Mutant("flat-halo-offset", "cnnum/kernels/analog.py",
+           "q = a + (shift + hh) * wp", "q = a + shift * wp",
+           ("tests/test_backend_analog.py",),
+           "the analog flat pass reads the per-cell arrays without their halo rows"),
+    Mutant("hash32-unmixed", "cnnum/kernels/analog.py",
+           "z = mix32(_U32(base ^ cell))", "z = _U32(base ^ cell)",
+           ("tests/test_backend_analog.py",),
+           "hash32 noise drawn from the counter itself, not its hash"),
 ]
 
 

@@ -4,8 +4,8 @@
 
 Measures in the same process, interleaved: (1) bare physics, a fresh world, settling and
 the same number of physics steps with fixed motor targets (the motors' own loop
-included: v2 motors run their servo loop every physics step); (2) the same walk's
-recorded targets replayed (same physics, no sensors, no controller); (3) a full
+included: v2 motors run their servo loop every physics step); (2) the recorded targets
+of the walk on ``--chip`` replayed (the same physics, no sensors, no controller); (3) a full
 evaluation with the controller in the loop on ``--chip`` (default: the chip the
 controller was evolved for): sensors, the network (ideal: the RK4 fast path; other
 chips: the compiled CNN-UM program on the machine), 12 motor commands per tick.
@@ -58,11 +58,11 @@ def replay(sim: Simulation, targets) -> float:
     return time.perf_counter() - t0
 
 
-def full(path, chip, seed) -> tuple[float, float]:
+def full(path, chip, seed, trace=None) -> tuple[float, float]:
     from cnnum.compile.walk import walk_controller_file
 
     t0 = time.perf_counter()
-    r = walk_controller_file(path, chip=chip, episode_seed=seed)
+    r = walk_controller_file(path, chip=chip, episode_seed=seed, trace=trace)
     return time.perf_counter() - t0, r["fitness"]
 
 
@@ -103,9 +103,9 @@ def main(argv=None) -> int:
     f = load_controller_file(args.controller)
     chip = args.chip or (f.chip or {}).get("name") or "ideal"
     sim = f.simulation
+    ref = run_episode(f.controller, sim, f.seed)                 # warm-up
     trace = Trace([], [], [], [])
-    ref = run_episode(f.controller, sim, f.seed, trace=trace)   # warm-up, and the targets
-    full(args.controller, chip, f.seed)                          # warm-up on the chip
+    full(args.controller, chip, f.seed, trace)     # warm-up on the chip, and its targets
     bares, replays, fulls = [], [], []
     for _ in range(args.repeat):
         bares.append(bare(sim))

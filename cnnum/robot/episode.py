@@ -141,11 +141,11 @@ def walk(brain_for, sim: Simulation, seed: int = 0, *, seconds=None, frame_every
     pos = start
     for k in range(ticks):
         sensors = motors.normalised_internal() if brain.needs_sensors else None
-        angles = motors.to_angles(brain.tick(sensors))
+        angles = motors.angles_list(brain.tick(sensors))
         if trace is not None:
             trace.t.append(k / sim.control_hz)
             trace.sensors.append(None if sensors is None else sensors.tolist())
-            trace.targets.append(angles.tolist())
+            trace.targets.append(list(angles))
             trace.position.append(list(pos))
         motors.command(angles)
         motors.step(sim.control_every)

@@ -193,23 +193,37 @@ class Motors:
         lo_e, hi_e = robot.external_range
         self.lo = np.array([lo_i] * 6 + [lo_e] * 6)
         self.span = np.array([hi_i - lo_i] * 6 + [hi_e - lo_e] * 6)
-        self.targets = self.lo + 0.5 * self.span
+        self._targets = (self.lo + 0.5 * self.span).tolist()
+        self._lo, self._span = self.lo.tolist(), self.span.tolist()
         self.speeds: list[float] = []     # |joint speed| peak of each physics step
         self.record = False
         self._states = None     # the joint states read since the last physics step, if any
 
-    def to_angles(self, norm: np.ndarray) -> np.ndarray:
+    def to_angles(self, norm) -> np.ndarray:
         """[-1, 1] -> each joint's range, linearly (internal 6 first, then external 6)."""
-        return self.lo + (np.clip(norm, -1.0, 1.0) + 1.0) * 0.5 * self.span
+        return np.array(self.angles_list(norm))
+
+    def angles_list(self, norm) -> list[float]:
+        """:meth:`to_angles` as a list of floats: the control loop's per-tick call. The
+        numpy formula lo + (clip(n, -1, 1) + 1) * 0.5 * span, element by element in the
+        same order (twelve Python floats cost less than five small-array numpy calls)."""
+        values = norm.tolist() if isinstance(norm, np.ndarray) else list(norm)
+        return [lo + (min(max(v, -1.0), 1.0) + 1.0) * 0.5 * span
+                for lo, v, span in zip(self._lo, values, self._span, strict=True)]
+
+    @property
+    def targets(self) -> np.ndarray:
+        """The 12 joint targets now commanded (radians)."""
+        return np.array(self._targets)
 
     def command(self, angles) -> None:
-        self.targets = np.asarray(angles, float)
+        self._targets = (angles.tolist() if isinstance(angles, np.ndarray)
+                         else [float(a) for a in angles])
         if self.servo:
             return                        # the loop runs in step()
         r = self.robot
-        targets = [float(a) for a in angles]
         # setJointMotorControlArray has no maxVelocity; setJointMotorControl2 does.
-        for j, t in zip(r.joints, targets, strict=False):
+        for j, t in zip(r.joints, self._targets, strict=False):
             p.setJointMotorControl2(r.body, j, p.POSITION_CONTROL, targetPosition=t,
                                     force=self.forces[0], maxVelocity=self.vmax,
                                     positionGain=self.kp[0], velocityGain=self.kd[0],
@@ -218,18 +232,26 @@ class Motors:
     def step(self, n: int) -> None:
         """``n`` physics steps under the current targets."""
         r = self.robot
+        body, joints, cid = r.body, r.joints, r.cid
+        servo, record, speeds = self.servo, self.record, self.speeds
+        gain, vmax, low, forces = self.sim.servo_gain, self.vmax, -self.vmax, self.forces
+        targets = self._targets
+        read, drive, advance = p.getJointStates, p.setJointMotorControlArray, p.stepSimulation
+        velocity = p.VELOCITY_CONTROL
         for _ in range(n):
-            if self.servo or self.record:
-                states = self._states or self.joint_states()
-            if self.servo:
-                q = np.fromiter((s[0] for s in states), float, 12)
-                v = np.clip(self.sim.servo_gain * (self.targets - q), -self.vmax, self.vmax)
-                p.setJointMotorControlArray(r.body, r.joints, p.VELOCITY_CONTROL,
-                                            targetVelocities=v.tolist(), forces=self.forces,
-                                            physicsClientId=r.cid)
-            if self.record:          # the speeds the last step left (one read serves both)
-                self.speeds.append(max(abs(s[1]) for s in states))
-            p.stepSimulation(physicsClientId=r.cid)
+            if servo or record:
+                states = self._states or read(body, joints, physicsClientId=cid)
+            if servo:
+                # speed = clip(servo_gain * (target - angle), -vmax, vmax) per joint, in
+                # Python floats: np.clip's arithmetic bit for bit (NaN stays NaN), without
+                # its per-call cost (the loop runs every physics step)
+                v = [vmax if (w := gain * (t - s[0])) > vmax else (low if w < low else w)
+                     for t, s in zip(targets, states, strict=True)]
+                drive(body, joints, velocity, targetVelocities=v, forces=forces,
+                      physicsClientId=cid)
+            if record:          # the speeds the last step left (one read serves both)
+                speeds.append(max([abs(s[1]) for s in states]))
+            advance(physicsClientId=cid)
             self._states = None
 
     def speed_report(self) -> dict:
@@ -254,8 +276,12 @@ class Motors:
         return np.array([s[0] for s in states[:6]])
 
     def normalised_internal(self) -> np.ndarray:
+        """The six internal angles mapped to [-1, 1]: 2 (a - lo) / (hi - lo) - 1, in Python
+        floats (the numpy formula's arithmetic, element by element)."""
         lo, hi = self.robot.internal_range
-        return 2.0 * (self.internal_angles() - lo) / (hi - lo) - 1.0
+        span = hi - lo
+        states = self._states or self.joint_states()
+        return np.array([2.0 * (s[0] - lo) / span - 1.0 for s in states[:6]])
 
 
 def pose(robot: Robot):

@@ -124,8 +124,11 @@ def store_constant(g, fmt: FixedFormat) -> tuple[np.ndarray, int]:
     if fmt.g_word is None:
         return g, 0
     shift, half, lo, hi = fmt.g_word
-    word, n = saturate((g + half) >> shift, lo, hi)
-    return word << shift, n
+    word = (g + half) >> shift
+    n = int(np.count_nonzero((word < lo) | (word > hi)))
+    # saturate()'s clamp, skipped where nothing is out of range (a control tick's case:
+    # np.clip with integer limits costs more than the rest of the store)
+    return (np.clip(word, lo, hi) if n else word) << shift, n
 
 
 def quantize_state(v, fmt: FixedFormat) -> np.ndarray:

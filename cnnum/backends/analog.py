@@ -308,6 +308,16 @@ class AnalogBackend(ChipMixin, Backend):
             return ContinuousAnalogNetwork(self, network, shape, dt)
         return AnalogNetwork(self, network, shape, dt)
 
+    def controller_chain(self, slot, shape, in_layer, out_layers):
+        """The continuous-time network slot's control tick with counter-based LAM write
+        errors (v4 profiles): :class:`~cnnum.backends.analog_network.ControllerChain`."""
+        from .analog_network import ContinuousAnalogNetwork, ControllerChain
+
+        if not isinstance(slot, ContinuousAnalogNetwork) or \
+                self.params.get("lam_write_noise", "generator") != "counter":
+            return None
+        return ControllerChain(self, slot, in_layer, out_layers)
+
     def plan_steps(self, t_end: float, dt: float) -> tuple[int, float]:
         if self.continuous:     # no step on an analog array: integrate at the sub-step
             nsteps = max(1, int(np.ceil(t_end / self.params["substep"] - 1e-9)))

@@ -24,8 +24,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..kernels.analog import NOISE_SD, analog_run
+from ..kernels.analog_memory import quantise, recalled, written
 from ..kernels.smallnet import fold_input, small_fsr_run
 from ..stability import check_dt
+from .analog import StoredLAM
 from .chip import padded
 
 _NOISE = 1   # the noise stream of cnnum.backends.analog
@@ -173,6 +175,60 @@ class ContinuousAnalogNetwork:
         self.step = small_fsr_run(self.x, self.g0, self.A, self.B, self.z, self.inv_tau,
                                   self.tables, self.fills, self.src, amp, h, n,
                                   self.key, self.step)
+
+
+class ControllerChain:
+    """A control tick's memory and I/O chain on a :class:`ContinuousAnalogNetwork` (see
+    :meth:`cnnum.backends.base.Backend.controller_chain`): the kernels ``io_in``,
+    ``store``, ``recall``, ``set_input``, ``output`` and ``io_out`` call, in their order,
+    on the same values, without their per-call set-up (array checks, reshapes, lookups).
+    The backend's write counter advances as theirs does."""
+
+    def __init__(self, backend, slot, in_layer: int, out_layers):
+        p = backend.params
+        self.backend, self.slot = backend, slot
+        self.dac, self.adc = int(p["dac_bits"]), int(p["adc_bits"])
+        self.sigma = float(p["lam_write_error"])
+        self.decay, self.to = p["lam_decay_per_s"], float(p["lam_droop_to"])
+        self.key = backend._lam_key
+        q = in_layer
+        self.fold = (slot.B[q], slot.z[q], slot.tables[q], float(slot.fills[q]), slot.g0[q])
+        self.out_rows = [slot.x[q] for q in out_layers]     # views: the slot's states
+        self.shape = slot.shape
+        n = slot.shape[0] * slot.shape[1]
+        self._q, self._r = np.empty(n), np.empty(n)
+
+    def _stored(self, values, now):
+        """``store``: the write error of the next write, time-stamped; and its cells."""
+        out = np.empty(values.size)
+        k = self.backend.writes
+        self.backend.writes += 1
+        written(values, self.sigma, self.key, k, out)
+        return StoredLAM(out.reshape(self.shape), float(now)), out
+
+    def _recalled(self, flat, written_at, now):
+        """``recall`` at ``now`` of cells written at ``written_at``, into scratch."""
+        keep = np.exp(-self.decay * max(0.0, float(now) - written_at))
+        recalled(flat, float(keep), self.to, self._r)
+        return self._r
+
+    def feed(self, values, t_write, t_read):
+        quantise(np.ascontiguousarray(values, dtype=float).reshape(-1), self.dac, self._q)
+        lam, flat = self._stored(self._q, t_write)
+        B, z, table, fill, g0 = self.fold
+        fold_input(self._recalled(flat, lam.written_at, t_read), B, z, table, fill, g0)
+        return lam
+
+    def read(self, times):
+        lams, outs = [], []
+        for row, (t_write, t_read) in zip(self.out_rows, times, strict=True):
+            quantise(row, 0, self._q)      # output(): the states clipped to [-1, 1]
+            lam, flat = self._stored(self._q, t_write)
+            out = np.empty(row.size)
+            quantise(self._recalled(flat, lam.written_at, t_read), self.adc, out)
+            lams.append(lam)
+            outs.append(out)
+        return lams, outs
 
 
 def _embed(r: int, R: int) -> np.ndarray:

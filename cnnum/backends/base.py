@@ -183,6 +183,18 @@ class Backend(ABC):
         same arithmetic, and may decline a network by returning None."""
         return None
 
+    def controller_chain(self, slot, shape, in_layer: int, out_layers) -> object | None:
+        """A fused form of a control tick's memory and I/O chain on network ``slot`` (the
+        inner slot this backend's :meth:`network_simulator` made), for the machine's tick
+        plan (:mod:`cnnum.machine.plan`), or None: the machine runs the instructions one by
+        one. The chain's ``feed(values, t_write, t_read)`` is IN (``io_in`` then
+        ``store`` at ``t_write``) and NIN (``recall`` at ``t_read``, ``set_input`` of
+        ``in_layer``), returning the LAM written; ``read(times)`` is, per layer of
+        ``out_layers`` with its ``(t_write, t_read)``, NOUT (``output``, ``store``) and OUT
+        (``recall``, ``io_out``), returning the LAMs written and the output vectors. It
+        must compute exactly what those methods compute, draws and counters included."""
+        return None
+
     # --- memories and I/O: how values are kept and moved on this chip -----------------
     # The CNN-UM machine stores every local analog memory (LAM) write through these, so a
     # chip can quantise (fixed point), or add write error and retention decay (analog).

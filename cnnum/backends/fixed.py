@@ -171,6 +171,15 @@ class FixedBackend(ChipMixin, Backend):
 
         return FixedNetwork(self, network, shape, dt)
 
+    def controller_chain(self, slot, shape, in_layer, out_layers):
+        """The network slot's control tick on the state grid:
+        :class:`~cnnum.backends.fixed_network.FixedChain`."""
+        from .fixed_network import FixedChain, FixedNetwork
+
+        if not isinstance(slot, FixedNetwork):
+            return None
+        return FixedChain(self, slot, in_layer, out_layers)
+
     # --- memories and I/O: values live on the state grid --------------------------------
 
     def _grid(self, values) -> np.ndarray:

@@ -45,12 +45,43 @@ import numpy as np
 
 from .. import fixedpoint as fx
 from ..errors import StabilityError
-from ..kernels.fixed_grid import state_codes
+from ..kernels.fixed_grid import state_codes, state_grid
 from ..kernels.smallnet import fixed_advance, fixed_input_term
 from ..template import _grow
 
 # the kernel's stored-g word where g is kept whole: no bits dropped, the int64 range
 _WHOLE = (0, 0, int(np.iinfo(np.int64).min), int(np.iinfo(np.int64).max))
+
+
+class FixedChain:
+    """A control tick's memory and I/O chain on a :class:`FixedNetwork` (see
+    :meth:`cnnum.backends.base.Backend.controller_chain`): values live on the state grid,
+    so IN, a LAM write, OUT are each ``FixedBackend._grid`` (one ``state_grid`` call), a
+    LAM read is a copy, NIN is the slot's ``set_input`` and NOUT reads its outputs."""
+
+    def __init__(self, backend, slot, in_layer: int, out_layers):
+        self.slot, self.layer, self.Fs = slot, in_layer, backend.format.Fs
+        self.out_rows = [slot.y[q] for q in out_layers]     # views: the slot's outputs
+        self.shape = slot.shape
+        self._q = np.empty(self.shape[0] * self.shape[1])
+
+    def feed(self, values, t_write, t_read):
+        state_grid(np.ascontiguousarray(values, dtype=float).reshape(-1), self.Fs, self._q)
+        lam = np.empty(self.shape)
+        state_grid(self._q, self.Fs, lam.reshape(-1))
+        self.slot.set_input(self.layer, lam)
+        return lam
+
+    def read(self, times):
+        lams, outs = [], []
+        for row in self.out_rows:
+            lam = np.empty(self.shape)
+            state_grid(row, self.Fs, lam.reshape(-1))
+            out = np.empty(row.size)
+            state_grid(lam.reshape(-1), self.Fs, out)
+            lams.append(lam)
+            outs.append(out)
+        return lams, outs
 
 
 class FixedNetwork:
@@ -64,6 +95,10 @@ class FixedNetwork:
         backend.check_shape(shape)
         self.backend = backend
         self.fmt = fmt = backend.format
+        # what a saturation report says (made once: set_input and advance run every tick)
+        self._g_detail = f"network on chip {backend.name} ({fmt.g_bits}-bit stored g)"
+        self._acc_detail = f"network on chip {backend.name} ({fmt.acc_bits}-bit accumulator)"
+        self._Fs = fmt.Fs
         self.shape = tuple(int(s) for s in shape)
         cells = self.shape[0] * self.shape[1]
         n, r = len(net.layers), net.radius
@@ -102,7 +137,7 @@ class FixedNetwork:
         a = (np.ascontiguousarray(v).reshape(-1) if v.shape == self.shape
              else np.ascontiguousarray(np.broadcast_to(v, self.shape)).reshape(-1))
         out = np.empty(a.size, np.int64)
-        state_codes(a, self.fmt.Fs, out)
+        state_codes(a, self._Fs, out)
         return out
 
     def set_input(self, index, values):
@@ -111,8 +146,7 @@ class FixedNetwork:
                     self.gz[index], self.gext[index])
         if self.fmt.g_int_bits is not None:
             self.gext[index], n = fx.store_constant(self.gext[index], self.fmt)
-            self.sat.report("constant", n, f"network on chip {self.backend.name} "
-                            f"({self.fmt.g_bits}-bit stored g)")
+            self.sat.report("constant", n, self._g_detail)
 
     def set_state(self, index, values):
         a = np.broadcast_to(np.asarray(values, float), self.shape).ravel()
@@ -131,8 +165,6 @@ class FixedNetwork:
                               self.src, self.tables, self.fills, self.fmt.Ft, self.half,
                               self.fmt.one, self.lo, self.hi, *self.g_word, int(steps))
         self.saturations += int(n)
-        self.sat.report("accumulator", int(n), f"network on chip {self.backend.name} "
-                        f"({self.fmt.acc_bits}-bit accumulator)")
-        self.sat.report("constant", int(ng), f"network on chip {self.backend.name} "
-                        f"({self.fmt.g_bits}-bit stored g)")
+        self.sat.report("accumulator", int(n), self._acc_detail)
+        self.sat.report("constant", int(ng), self._g_detail)
         np.divide(self.x, float(self.fmt.one), out=self.y)

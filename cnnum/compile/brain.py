@@ -47,8 +47,9 @@ class ProgramController:
 
 
 class ProgramBrain:
-    def __init__(self, pc: ProgramController, seed: int):
+    def __init__(self, pc: ProgramController, seed: int, plan: bool = True):
         h = pc.harness
+        self.plan = plan        # False: every tick through the general dispatch loop
         self.machine = m = Machine(pc.program, pc.backend())
         self.cells = h.index
         n = h.shape[0] * h.shape[1]
@@ -75,6 +76,8 @@ class ProgramBrain:
         self.ticks += 1
         if self.ticks == 1:
             self.after_first_tick = m.chip_time   # start-up (LOADN, initial states) + 1 tick
+            if self.plan:
+                m.plan_ticks()      # the loop as one call per tick, where the chip can
         return self._out.copy()
 
     @property

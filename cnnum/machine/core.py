@@ -106,6 +106,7 @@ class Machine(Operations):
         self.tracer, self.profiler = tracer, profiler
         self._appended: set[str] = set()   # ports OUTR appended to in the current run
         self._ops = self.decode_all()
+        self._plan = None   # the control loop as one call (plan_ticks), once asked for
 
     # --- set-up ------------------------------------------------------------------------
 
@@ -209,10 +210,21 @@ class Machine(Operations):
 
     # --- running -----------------------------------------------------------------------
 
+    def plan_ticks(self) -> bool:
+        """From now on, run the loop the machine stands at (after a YIELD) as one call per
+        tick where it is a controller's tick and the chip offers the chain for it
+        (:mod:`.plan`: the same results, bit for bit); returns whether it will."""
+        from .plan import TickPlan
+
+        self._plan = TickPlan.build(self)
+        return self._plan is not None
+
     def run(self) -> str:
         """Run to HALT or to the next YIELD; returns 'halt' or 'yield'."""
         if self.halted:
             raise MachineError("the program has halted; call reset() to run it again")
+        if self._plan is not None and self._plan.usable():
+            return self._plan.run()
         if self._appended:
             self._clear_appended()
         if self.max_chip_time is not None:

@@ -132,6 +132,8 @@ def test_a_bare_model_has_every_declared_feature():
     assert backends.Backend.network_simulator(b, net, (2, 3), 0.1) is None
     assert type(b.network_simulator(net, (2, 3), 0.1)).__name__ == "TinySlot"
     assert b.run(cnnum.library.get("LOGNOT"), np.ones((4, 4)), t_end=1).chip_time == 0.0
+    # no fused control-tick chain by default: the machine runs the instructions one by one
+    assert b.controller_chain(b.network_simulator(net, (2, 3), 0.1), (2, 3), 0, [0]) is None
     assert backends.get("castle12").coefficient_format == ("q32", 9)
     assert chip("ace16k").profile.label == "ace16k@4"
 

@@ -6,8 +6,9 @@ Users reach backends through ``chip=`` (see :func:`cnnum.backends.get`), never d
 
 Everything other packages read from a backend is declared here, with the default a bare
 model has (``profile``, ``dtype``, ``auto_io``, ``coefficient_format``,
-``network_simulator``, ``chip_time``): a subclass overrides what it does differently, and
-nobody outside this package needs ``hasattr`` to find out what a chip can do.
+``network_simulator``, ``controller_chain``, ``chip_time``): a subclass overrides what it
+does differently, and nobody outside this package needs ``hasattr`` to find out what a
+chip can do.
 """
 
 from __future__ import annotations

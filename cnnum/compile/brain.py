@@ -8,7 +8,9 @@ Per tick the host scatters the six normalised internal-joint angles into the arr
 cells (the harness's leg -> cell map), binds them to the ``sensors`` port and runs the
 program to its YIELD; the machine's IN passes them through the chip's input quantisation
 (``io_in``), its OUT the targets through the output quantisation (``io_out``); the host
-gathers the ``internal`` and ``external`` ports back into LEGS order.
+gathers the ``internal`` and ``external`` ports back into LEGS order. From the second
+tick on, the machine runs the loop as a tick plan where the chip offers one
+(:mod:`cnnum.machine.plan`: the same results, bit for bit).
 """
 
 from __future__ import annotations

@@ -105,7 +105,7 @@ class AnalogBackend(ChipMixin, Backend):
         'offset' (H, W) bias offsets, 'inv_tau' (H, W)."""
         full = self.resources.array_shape or tuple(shape)
         if full not in self._fields:
-            self._fields[full] = self._draw(full)
+            self._fields[full] = _drawn(self, full)
         h, w = shape
         return {k: v if k == "coef_chip" else v[..., :h, :w]
                 for k, v in self._fields[full].items()}
@@ -378,6 +378,28 @@ class AnalogBackend(ChipMixin, Backend):
 
     def io_out(self, values) -> np.ndarray:
         return _quantise(values, self.params["adc_bits"])
+
+
+# The frozen fields of recent chip instances, by what decides them: a walk on an ace16k
+# builds the instance twice (the compiler measures a tick on a fresh one), a sweep or an
+# evolution many times, and drawing a 128x128 array's fields costs ~25 ms. Read-only, so
+# no caller can change another instance's chip.
+_DRAWN: dict = {}
+_DRAWN_MAX = 4
+
+
+def _drawn(backend: AnalogBackend, full) -> dict:
+    key = (type(backend), backend.seed, tuple(full), backend.resources.radius,
+           repr(sorted(backend.params.items())))
+    fields = _DRAWN.get(key)
+    if fields is None:
+        fields = backend._draw(full)
+        for v in fields.values():
+            v.setflags(write=False)
+        if len(_DRAWN) >= _DRAWN_MAX:
+            _DRAWN.pop(next(iter(_DRAWN)))
+        _DRAWN[key] = fields
+    return fields
 
 
 def _quantise(values, bits: int) -> np.ndarray:

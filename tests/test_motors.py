@@ -98,3 +98,44 @@ def test_the_sensors_read_joint_angles_normalised_to_their_range(files):
         motors._states = None            # the world was changed behind the motors' back
         np.testing.assert_allclose(motors.normalised_internal(), np.full(6, want),
                                    atol=1e-12)
+
+
+def test_the_python_float_formulas_are_numpys_bit_for_bit(files, monkeypatch):
+    """The motor loop computes in Python floats for speed; each formula is the numpy one
+    element by element: targets from normalised commands (specials included), and every
+    servo command of a walk from the joint states it read."""
+    from cnnum.robot import world
+    from cnnum.robot.world import Motors
+
+    f = files["cpg_v2"]
+    sim = dataclasses.replace(f.simulation, seconds=1.0)
+    motors = Motors(build(sim), sim)
+    rng = np.random.default_rng(0)
+    special = np.array([np.nan, -0.0, 0.0, 1.0, -1.0, np.inf, -np.inf, 1.0000000000000002,
+                        -1.0000000000000002, 5e-324, -5e-324, 0.5])
+    for k in range(2000):
+        n = rng.uniform(-1.5, 1.5, 12) if k else special
+        ref = motors.lo + (np.clip(n, -1.0, 1.0) + 1.0) * 0.5 * motors.span
+        got = motors.to_angles(n)
+        assert np.array_equal(ref, got, equal_nan=True)
+        assert np.array_equal(np.signbit(ref), np.signbit(got))
+    reads, commands = [], []
+    real_read, real_drive = world.p.getJointStates, world.p.setJointMotorControlArray
+    monkeypatch.setattr(world.p, "getJointStates",
+                        lambda *a, **k: reads.append(real_read(*a, **k)) or reads[-1])
+    monkeypatch.setattr(world.p, "setJointMotorControlArray",
+                        lambda *a, **k: commands.append((k["targetVelocities"], motors.targets))
+                        or real_drive(*a, **k))
+    lo, hi = motors.robot.internal_range
+    for _ in range(40):
+        sensors = motors.normalised_internal()
+        q = np.array([s[0] for s in reads[-1][:6]])
+        assert np.array_equal(sensors, 2.0 * (q - lo) / (hi - lo) - 1.0)
+        motors.command(motors.to_angles(rng.uniform(-1.2, 1.2, 12)))
+        motors.step(4)
+    assert len(commands) == len(reads) == 160
+    for (v, targets), states in zip(commands, reads, strict=True):
+        q = np.fromiter((s[0] for s in states), float, 12)
+        ref = np.clip(sim.servo_gain * (targets - q), -sim.motor_max_velocity,
+                      sim.motor_max_velocity)
+        assert np.array_equal(np.array(v), ref)

@@ -208,7 +208,8 @@ class Motors:
         numpy formula lo + (clip(n, -1, 1) + 1) * 0.5 * span, element by element in the
         same order (twelve Python floats cost less than five small-array numpy calls)."""
         values = norm.tolist() if isinstance(norm, np.ndarray) else list(norm)
-        return [lo + (min(max(v, -1.0), 1.0) + 1.0) * 0.5 * span
+        # the clip as np.clip's (NaN stays NaN), by comparisons rather than min/max calls
+        return [lo + ((1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)) + 1.0) * 0.5 * span
                 for lo, v, span in zip(self._lo, values, self._span, strict=True)]
 
     @property

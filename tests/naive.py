@@ -685,3 +685,24 @@ def periodic_network_outputs(net, shape, x0, inputs, steps, dt):
                     x[n] = np.clip(x[n], -1, 1)
         out.append(np.stack([np.clip(x[n], -1, 1).ravel() for n in names]))
     return np.array(out)
+
+
+def controller_tick(values, dac, adc, sigma, key, write, keeps, to, fold_q, x, g0, A, B, z,
+                    inv_tau, shape, boundaries, src, amp, dt, nsteps, noise_key, step0,
+                    out_layers):
+    """A controller's tick on an analog chip: IN (DAC, LAM write ``write``), NIN (read
+    back decayed by keeps[0], folded into layer fold_q's g0), the network run, and per
+    driven layer k NOUT (clipped states, LAM write ``write + 1 + k``) and OUT (read back
+    decayed by keeps[1 + k], ADC). Returns (x, g0, lam_in, lam_outs, outs, next step)."""
+    lam_in = written(quantise(values, dac), sigma, key, write)
+    g0 = np.array(g0, float)
+    g0[fold_q] = fold_input(recalled(lam_in, keeps[0], to), B[fold_q], z[fold_q], shape,
+                            boundaries[fold_q])
+    x = small_fsr_run(x, g0, A, B, z, inv_tau, shape, boundaries, src, amp, dt, nsteps,
+                      noise_key, step0)
+    lam_outs, outs = [], []
+    for k, q in enumerate(out_layers):
+        lam = written(quantise(x[q], 0), sigma, key, write + 1 + k)
+        lam_outs.append(lam)
+        outs.append(quantise(recalled(lam, keeps[1 + k], to), adc))
+    return x, g0, lam_in, np.array(lam_outs), np.array(outs), step0 + nsteps

@@ -8,8 +8,9 @@ import naive
 import numpy as np
 import pytest
 
-from cnnum.kernels.analog_memory import quantise, recalled, written
+from cnnum.kernels.analog_memory import controller_tick, quantise, recalled, written
 from cnnum.kernels.fixed_grid import state_codes, state_grid
+from cnnum.kernels.padding import neighbour_table
 
 
 def _values(rng, n):
@@ -67,3 +68,44 @@ def test_recalled_matches_twin_bit_for_bit(keep, to):
     out = np.empty_like(v)
     recalled(v, keep, to, out)
     assert out.tobytes() == naive.recalled(v, keep, to).tobytes()
+
+
+@pytest.mark.parametrize("shape", [(2, 3), (3, 4)])
+def test_controller_tick_matches_its_twin(shape):
+    """The fused control tick against the composition of the twins: the network run to
+    rounding (the twins sum in another order), and the write, read and conversion stages
+    from its states bit for bit."""
+    rng = np.random.default_rng(sum(shape))
+    kinds = [(1, 0.0), (0, -0.5)]                  # zero-flux, fixed -0.5
+    n, cells = 2, shape[0] * shape[1]
+    A = rng.uniform(-1, 1, (n, 9, cells))
+    B = rng.uniform(-1, 1, (n, 9, cells))
+    z = rng.uniform(-0.3, 0.3, (n, cells))
+    inv_tau = rng.uniform(0.8, 1.2, (n, cells))
+    src = np.array([-1, 0])
+    x0 = rng.uniform(-1, 1, (n, cells))
+    g0 = rng.uniform(-1, 1, (n, cells))
+    tables = np.stack([neighbour_table(shape, 1, k) for k, _ in kinds])
+    fills = np.array([v for _, v in kinds])
+    amp = np.array([0.05, 0.02]) * np.sqrt(0.01)
+    values = _values(rng, cells)[:cells] * 1.2
+    keeps = np.array([0.999, 0.98, 0.97])
+    key, noise_key = np.uint64(0xABCDEF), np.uint64(77)
+    out_layers = np.array([0, 1])
+    x, g, lam_in = x0.copy(), g0.copy(), np.empty(cells)
+    lam_outs, outs, scratch = np.empty((2, cells)), np.empty((2, cells)), np.empty((2, cells))
+    nxt = controller_tick(values, 8, 7, 0.01, key, 5, keeps, -1.0, 0, x, g, A, B, z, inv_tau,
+                          tables, fills, src, amp, 0.01, 30, noise_key, 11, out_layers,
+                          lam_in, lam_outs, outs, scratch)
+    want = naive.controller_tick(values, 8, 7, 0.01, key, 5, keeps, -1.0, 0, x0, g0, A, B, z,
+                                 inv_tau, shape, kinds, src, amp, 0.01, 30, noise_key, 11,
+                                 out_layers)
+    assert nxt == want[5] == 41
+    assert lam_in.tobytes() == want[2].tobytes()
+    np.testing.assert_allclose(g, want[1], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(x, want[0], rtol=0, atol=1e-12)
+    for k, q in enumerate(out_layers):          # the stages after the run, from its states
+        lam = naive.written(naive.quantise(x[q], 0), 0.01, key, 6 + k)
+        assert lam_outs[k].tobytes() == lam.tobytes()
+        assert outs[k].tobytes() == naive.quantise(naive.recalled(lam, keeps[1 + k], -1.0),
+                                                   7).tobytes()

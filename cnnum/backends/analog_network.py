@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..kernels.analog import NOISE_SD, analog_run
-from ..kernels.analog_memory import quantise, recalled, written
+from ..kernels.analog_memory import controller_tick
 from ..kernels.smallnet import fold_input, small_fsr_run
 from ..stability import check_dt
 from .analog import StoredLAM
@@ -178,11 +178,13 @@ class ContinuousAnalogNetwork:
 
 
 class ControllerChain:
-    """A control tick's memory and I/O chain on a :class:`ContinuousAnalogNetwork` (see
-    :meth:`cnnum.backends.base.Backend.controller_chain`): the kernels ``io_in``,
-    ``store``, ``recall``, ``set_input``, ``output`` and ``io_out`` call, in their order,
-    on the same values, without their per-call set-up (array checks, reshapes, lookups).
-    The backend's write counter advances as theirs does."""
+    """A control tick on a :class:`ContinuousAnalogNetwork` with counter-based LAM write
+    errors (see :meth:`cnnum.backends.base.Backend.controller_chain`) in one compiled
+    call (:func:`cnnum.kernels.analog_memory.controller_tick`): the kernels ``io_in``,
+    ``store``, ``recall``, ``set_input``, ``advance``, ``output`` and ``io_out`` call, in
+    their order, on the same values, without their per-call set-up. The decay factors
+    exp(-rate * age) are numpy's, worked out here as ``recall`` does; the backend's write
+    counter and the slot's noise step advance as theirs do."""
 
     def __init__(self, backend, slot, in_layer: int, out_layers):
         p = backend.params
@@ -191,44 +193,36 @@ class ControllerChain:
         self.sigma = float(p["lam_write_error"])
         self.decay, self.to = p["lam_decay_per_s"], float(p["lam_droop_to"])
         self.key = backend._lam_key
-        q = in_layer
-        self.fold = (slot.B[q], slot.z[q], slot.tables[q], float(slot.fills[q]), slot.g0[q])
-        self.out_rows = [slot.x[q] for q in out_layers]     # views: the slot's states
+        self.in_layer = int(in_layer)
+        self.out_layers = np.array(out_layers, np.int64)
         self.shape = slot.shape
         n = slot.shape[0] * slot.shape[1]
-        self._q, self._r = np.empty(n), np.empty(n)
+        self._scratch = np.empty((2, n))
+        self._keeps = np.empty(1 + len(out_layers))
 
-    def _stored(self, values, now):
-        """``store``: the write error of the next write, time-stamped; and its cells."""
-        out = np.empty(values.size)
-        k = self.backend.writes
-        self.backend.writes += 1
-        written(values, self.sigma, self.key, k, out)
-        return StoredLAM(out.reshape(self.shape), float(now)), out
+    def _keep(self, written_at, now) -> float:
+        return float(np.exp(-self.decay * max(0.0, float(now) - written_at)))
 
-    def _recalled(self, flat, written_at, now):
-        """``recall`` at ``now`` of cells written at ``written_at``, into scratch."""
-        keep = np.exp(-self.decay * max(0.0, float(now) - written_at))
-        recalled(flat, float(keep), self.to, self._r)
-        return self._r
-
-    def feed(self, values, t_write, t_read):
-        quantise(np.ascontiguousarray(values, dtype=float).reshape(-1), self.dac, self._q)
-        lam, flat = self._stored(self._q, t_write)
-        B, z, table, fill, g0 = self.fold
-        fold_input(self._recalled(flat, lam.written_at, t_read), B, z, table, fill, g0)
-        return lam
-
-    def read(self, times):
-        lams, outs = [], []
-        for row, (t_write, t_read) in zip(self.out_rows, times, strict=True):
-            quantise(row, 0, self._q)      # output(): the states clipped to [-1, 1]
-            lam, flat = self._stored(self._q, t_write)
-            out = np.empty(row.size)
-            quantise(self._recalled(flat, lam.written_at, t_read), self.adc, out)
-            lams.append(lam)
-            outs.append(out)
-        return lams, outs
+    def tick(self, values, t_write, t_read, times, steps, dt):
+        slot, k = self.slot, len(self.out_layers)
+        n, h, amp = slot._plans[steps, dt]
+        t_in = float(t_write)
+        keeps = self._keeps
+        keeps[0] = self._keep(t_in, t_read)
+        for i, (t_w, t_r) in enumerate(times):
+            keeps[1 + i] = self._keep(float(t_w), t_r)
+        cells = self._scratch.shape[1]
+        lam_in, lam_outs, outs = np.empty(cells), np.empty((k, cells)), np.empty((k, cells))
+        write = self.backend.writes
+        self.backend.writes += 1 + k
+        slot.step = controller_tick(
+            np.ascontiguousarray(values, dtype=float).reshape(-1), self.dac, self.adc,
+            self.sigma, self.key, write, keeps, self.to, self.in_layer, slot.x, slot.g0,
+            slot.A, slot.B, slot.z, slot.inv_tau, slot.tables, slot.fills, slot.src, amp, h,
+            n, slot.key, slot.step, self.out_layers, lam_in, lam_outs, outs, self._scratch)
+        lams = [StoredLAM(lam_outs[i].reshape(self.shape), float(t_w))
+                for i, (t_w, _) in enumerate(times)]
+        return StoredLAM(lam_in.reshape(self.shape), t_in), lams, list(outs)
 
 
 def _embed(r: int, R: int) -> np.ndarray:

@@ -185,15 +185,16 @@ class Backend(ABC):
         return None
 
     def controller_chain(self, slot, shape, in_layer: int, out_layers) -> object | None:
-        """A fused form of a control tick's memory and I/O chain on network ``slot`` (the
-        inner slot this backend's :meth:`network_simulator` made), for the machine's tick
-        plan (:mod:`cnnum.machine.plan`), or None: the machine runs the instructions one by
-        one. The chain's ``feed(values, t_write, t_read)`` is IN (``io_in`` then
-        ``store`` at ``t_write``) and NIN (``recall`` at ``t_read``, ``set_input`` of
-        ``in_layer``), returning the LAM written; ``read(times)`` is, per layer of
-        ``out_layers`` with its ``(t_write, t_read)``, NOUT (``output``, ``store``) and OUT
-        (``recall``, ``io_out``), returning the LAMs written and the output vectors. It
-        must compute exactly what those methods compute, draws and counters included."""
+        """A fused form of a control tick on network ``slot`` (the inner slot this
+        backend's :meth:`network_simulator` made), for the machine's tick plan
+        (:mod:`cnnum.machine.plan`), or None: the machine runs the instructions one by one.
+        The chain's ``tick(values, t_write, t_read, times, steps, dt)`` is IN (``io_in``,
+        ``store`` at chip time ``t_write``), NIN (``recall`` at ``t_read``, ``set_input``
+        of ``in_layer``), NRUN (the slot's ``advance(steps, dt)``), then per layer of
+        ``out_layers`` with its ``(t_write, t_read)`` of ``times`` NOUT (``output``,
+        ``store``) and OUT (``recall``, ``io_out``); it returns the LAM IN wrote, the
+        LAMs the NOUTs wrote and the output vectors. It must compute exactly what those
+        methods compute, draws and counters included."""
         return None
 
     # --- memories and I/O: how values are kept and moved on this chip -----------------

@@ -65,14 +65,12 @@ class FixedChain:
         self.shape = slot.shape
         self._q = np.empty(self.shape[0] * self.shape[1])
 
-    def feed(self, values, t_write, t_read):
+    def tick(self, values, t_write, t_read, times, steps, dt):
         state_grid(np.ascontiguousarray(values, dtype=float).reshape(-1), self.Fs, self._q)
-        lam = np.empty(self.shape)
-        state_grid(self._q, self.Fs, lam.reshape(-1))
-        self.slot.set_input(self.layer, lam)
-        return lam
-
-    def read(self, times):
+        lam_in = np.empty(self.shape)
+        state_grid(self._q, self.Fs, lam_in.reshape(-1))
+        self.slot.set_input(self.layer, lam_in)
+        self.slot.advance(steps, dt)
         lams, outs = [], []
         for row in self.out_rows:
             lam = np.empty(self.shape)
@@ -81,7 +79,7 @@ class FixedChain:
             state_grid(lam.reshape(-1), self.Fs, out)
             lams.append(lam)
             outs.append(out)
-        return lams, outs
+        return lam_in, lams, outs
 
 
 class FixedNetwork:

@@ -20,9 +20,9 @@ from __future__ import annotations
 import numpy as np
 
 from .config import jit
-from .smallnet import unit_noise
+from .smallnet import fold_input, small_fsr_run, unit_noise
 
-__all__ = ["quantise", "recalled", "written"]
+__all__ = ["controller_tick", "quantise", "recalled", "written"]
 
 
 @jit()
@@ -57,3 +57,31 @@ def recalled(values, keep, to, out):
     """``out`` (flat) = ``values`` (flat) decayed by ``keep`` towards ``to``."""
     for i in range(values.size):
         out[i] = values[i] * keep if to == 0.0 else to + (values[i] - to) * keep
+
+
+@jit()
+def controller_tick(values, dac, adc, sigma, lam_key, write, keeps, to, fold_q, x, g0, A, B,
+                    z, inv_tau, tables, fills, src, amp, dt, nsteps, key, step0, out_layers,
+                    lam_in, lam_outs, outs, scratch):
+    """A controller program's control tick on an analog chip (a continuous-time network
+    slot, counter-based LAM writes) in one call, the calls the machine's handlers make in
+    their order: IN (``values`` through the DAC, written to ``lam_in`` as write number
+    ``write``), NIN (read back decayed by ``keeps[0]``, folded into layer ``fold_q``'s
+    drive ``g0``), NRUN (``small_fsr_run``), then per driven layer k of ``out_layers``
+    NOUT (its states clipped, written to ``lam_outs[k]`` as write ``write + 1 + k``) and
+    OUT (read back decayed by ``keeps[1 + k]``, through the ADC into ``outs[k]``).
+    ``scratch``: (2, cells). Returns the next noise step of the network."""
+    q = scratch[0]
+    r = scratch[1]
+    quantise(values, dac, q)
+    written(q, sigma, lam_key, write, lam_in)
+    recalled(lam_in, keeps[0], to, r)
+    fold_input(r, B[fold_q], z[fold_q], tables[fold_q], fills[fold_q], g0[fold_q])
+    step = small_fsr_run(x, g0, A, B, z, inv_tau, tables, fills, src, amp, dt, nsteps, key,
+                         step0)
+    for k in range(out_layers.size):
+        quantise(x[out_layers[k]], 0, q)
+        written(q, sigma, lam_key, write + 1 + k, lam_outs[k])
+        recalled(lam_outs[k], keeps[1 + k], to, r)
+        quantise(r, adc, outs[k])
+    return step

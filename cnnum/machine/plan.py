@@ -15,9 +15,10 @@ Run instruction by instruction, most of a tick's cost is per call (dispatch, ope
 checks, small arrays made and reshaped). :class:`TickPlan` recognises that loop where the
 machine stands after a YIELD and runs it as one call: the chip time each instruction
 charges is worked out once (the same table formulas, the same increments added in the
-same order), and the chip's converters, LAM writes and reads and the network's input and
-outputs go through the backend's :meth:`~cnnum.backends.base.Backend.controller_chain`,
-which makes the kernel calls the general handlers make, on the same values. A chip that
+same order), and the chip's converters, LAM writes and reads, the network's input, run
+and outputs go through the backend's :meth:`~cnnum.backends.base.Backend.controller_chain`
+(analog v4: one compiled call of the kernels the general handlers call; fixed point: the
+same calls without their per-call set-up), on the same values. A chip that
 offers no chain, a tracer or profiler, a chip-time budget, or any other loop: no plan, the
 general dispatch loop runs. The results are the general path's bit for bit: states, LAMs,
 outputs, chip time, counters (tests/test_machine_plan.py runs both side by side).
@@ -115,7 +116,7 @@ class TickPlan:
         plan.machine, plan.start, plan.count = m, start, len(body) + 1
         plan.port, plan.lam_in, plan.layer, plan.slot, plan.time = (port.name, lam_in,
                                                                     layer, slot, time)
-        plan.chain, plan.cells, plan.outs, plan.s = chain, cells, outs, s
+        plan.chain, plan.cells, plan.outs, plan.s, plan.steps = chain, cells, outs, s, steps
         plan.c_in = _charges(m, a_in, cells)
         plan.c_nin = _charges(m, a_nin)
         plan.c_run = _charges(m, a_run, (tau, steps, slot.cells))
@@ -144,10 +145,6 @@ class TickPlan:
         t_nin = t
         for c in self.c_nin:
             t += c
-        stored = self.chain.feed(m.inputs[self.port], t_in, t_nin)
-        m.lams[self.lam_in] = stored
-        m.chip_time = t      # the network's set-up and run see the time as they would
-        self.slot.advance(self.time, None)
         for c in self.c_run:
             t += c
         times = []
@@ -158,7 +155,11 @@ class TickPlan:
             times.append((t_w, t))
             for c in c_out:
                 t += c
-        written, values = self.chain.read(times)
+        stored, written, values = self.chain.tick(m.inputs[self.port], t_in, t_nin, times,
+                                                  self.steps, self.slot.dt)
+        slot = self.slot                 # what its advance records (budgets cut none)
+        slot.cut, slot.last_steps = None, self.steps
+        m.lams[self.lam_in] = stored
         for (dst, _, name, _, _), lam, v in zip(self.outs, written, values, strict=True):
             m.lams[dst] = lam
             m.outputs[name] = v

@@ -37,8 +37,11 @@ schedule; the ideal kernel's state and output are two arrays), or for a chip ker
 the local padded rows p0..p1-1 (array row ``wrap(p + shift, h)``) from L into Ln,
 interior only, returning its count (saturations) over the rows p in [own0, own1). (One
 call per step, not per row: views and reference counts per call cost too much next to a
-320-cell row.) ``step`` is the global step number (the analog noise depends on it). A
-run compiles only the copies of its user.
+320-cell row. A kernel with nothing to count may step the rows as one flat run, the
+frame cells between rows getting throw-away values: the driver refills every stepped
+row's frame cells afterwards.) ``step`` is the global step number (the analog noise
+depends on it). A chip kernel may also bring an r = 0 schedule (``local``, the fixed
+kernel's centre-only templates). A run compiles only the copies of its user.
 
 Caching: numba keys the on-disk cache of the driver's copies on this file's time stamp,
 and the compiled code contains its users' arithmetic, so the copies' cache files are also
@@ -146,7 +149,8 @@ def store_row(X, Ya, p, c0, dst):
 
 def local_rows(xa, xb, a, b, k, rec_from, params, mx):
     """Rows [a, b) of xa through k steps into xb, for r = 0 (no buffers, no halo); the
-    largest change of step s >= rec_from into mx[s] (kept if larger). Used when LOCAL."""
+    largest change of step s >= rec_from into mx[s] (kept if larger). Returns the rows'
+    count (every row is the band's own). Used when LOCAL."""
     raise NotImplementedError("bound per user by banding.driver")
 
 
@@ -165,7 +169,7 @@ def _chip_step(X, Ya, Yb, p0, p1, shift, h, w, r, own0, own1, rec, step, params,
 
 @jit()
 def _no_local(xa, xb, a, b, k, rec_from, params, mx):
-    pass
+    return 0
 
 
 def _band(xa, xb, params, r, c0, kind, value, a, b, k, step0, whole, rec_from, tol,
@@ -235,7 +239,7 @@ def _launch_groups(xa, xb, params, r, c0, kind, value, bands, groups, k, step0, 
         for t in range(groups[q], groups[q + 1]):
             a, b = bands[t], bands[t + 1]
             if LOCAL and r == 0:
-                local_rows(xa, xb, a, b, k, rec_from, params, mx[q])
+                counts[q] += local_rows(xa, xb, a, b, k, rec_from, params, mx[q])
             else:
                 d, c = _band(xa, xb, params, r, c0, kind, value, a, b, k, step0, whole,
                              rec_from, tol, unit, X[q], Ya[q], Yb[q], acc[q], mx[q])
@@ -357,11 +361,13 @@ def driver(name, load, step, store, local=None, sources=None) -> Driver:
                   compiled(_run, f"parallel_{name}", jit(), _launch=launch))
 
 
-def chip_driver(name, rows_kernel) -> Driver:
-    """A chip kernel's driver: its row kernel (see the module doc); rows are loaded and
-    stored by copying, and the changes are measured (:func:`max_change`) here."""
+def chip_driver(name, rows_kernel, local=None) -> Driver:
+    """A chip kernel's driver: its row kernel (see the module doc) and optionally its r = 0
+    schedule ``local`` (see :func:`local_rows`); rows are loaded and stored by copying, and
+    the changes are measured (:func:`max_change`) here."""
     step = jit(inline="always")(twin(_chip_step, name, rows=rows_kernel))
-    return driver(name, _copy_in, step, _copy_out, sources=[rows_kernel])
+    return driver(name, _copy_in, step, _copy_out, local,
+                  sources=[rows_kernel] + ([local] if local is not None else []))
 
 
 def banded_run(user, x, params, r, kind, value, layout, nsteps, tol, scratch, unit=1.0,

@@ -22,9 +22,12 @@ from __future__ import annotations
 import numpy as np
 
 from .banding import banded_run, buffers, chip_driver, given, plan, wrap
-from .config import jit
+from .config import PERIODIC, jit
+from .planar import fma
 
 __all__ = ["fixed_run"]
+
+FLAT_BLOCK = 1024   # cells per block of the flat 3x3 step (measured: 1024 best, 320 4 % slower)
 
 # The two row kernels are the same source but for the line that scales the accumulator
 # back (kept as two plain functions: sharing a helper defeated vectorisation).
@@ -69,60 +72,105 @@ def _int_row(L, Ln, p, gi, params, acc):
 
 
 @jit()
-def _float_row3(L, Ln, p, grow, Aq, scale, half, one, acc_lo, acc_hi, check):
-    """r = 1, all nine products in registers (no accumulator row traffic: about twice
-    as fast as one pass per coefficient; exact in any order, see the module doc).
-    ``check``: False when the worst case proves the accumulator cannot saturate."""
+def _float_row3(y0, y1, y2, out, grow, Aq, scale, half, one, acc_lo, acc_hi):
+    """r = 1 with saturations counted, all nine products in registers (no accumulator
+    row traffic; exact in any order, see the module doc). Cell j of ``out`` reads
+    y0[j:j+3], y1[j:j+3], y2[j:j+3] (the rows above, at, below) and grow[j]."""
     w = grow.shape[0]
     a00, a01, a02 = Aq[0, 0], Aq[0, 1], Aq[0, 2]
     a10, a11, a12 = Aq[1, 0], Aq[1, 1], Aq[1, 2]
     a20, a21, a22 = Aq[2, 0], Aq[2, 1], Aq[2, 2]
-    y0, y1, y2 = L[p - 1], L[p], L[p + 1]
-    out = Ln[p, 1:1 + w]
     nsat = 0
-    if check:
-        for j in range(w):
-            a = (grow[j] + a00 * y0[j] + a01 * y0[j + 1] + a02 * y0[j + 2] + a10 * y1[j]
-                 + a11 * y1[j + 1] + a12 * y1[j + 2] + a20 * y2[j] + a21 * y2[j + 1]
-                 + a22 * y2[j + 2])
-            nsat += (a < acc_lo) | (a > acc_hi)
-            a = acc_lo if a < acc_lo else a
-            a = acc_hi if a > acc_hi else a
-            v = np.floor((a + half) * scale)
-            v = -one if v < -one else v
-            out[j] = one if v > one else v
-    else:
-        for j in range(w):
-            a = (grow[j] + a00 * y0[j] + a01 * y0[j + 1] + a02 * y0[j + 2] + a10 * y1[j]
-                 + a11 * y1[j + 1] + a12 * y1[j + 2] + a20 * y2[j] + a21 * y2[j + 1]
-                 + a22 * y2[j + 2])
-            v = np.floor((a + half) * scale)
-            v = -one if v < -one else v
-            out[j] = one if v > one else v
+    for j in range(w):
+        a = (grow[j] + a00 * y0[j] + a01 * y0[j + 1] + a02 * y0[j + 2] + a10 * y1[j]
+             + a11 * y1[j + 1] + a12 * y1[j + 2] + a20 * y2[j] + a21 * y2[j + 1]
+             + a22 * y2[j + 2])
+        nsat += (a < acc_lo) | (a > acc_hi)
+        a = acc_lo if a < acc_lo else a
+        a = acc_hi if a > acc_hi else a
+        v = np.floor((a + half) * scale)
+        v = -one if v < -one else v
+        out[j] = one if v > one else v
     return nsat
+
+
+# The flat 3x3 step without saturation checks, in two passes over blocks of cells (the
+# top and middle rows' six taps into t, then the bottom row's three and the scaling):
+# one pass with all nine coefficients live left too few vector registers, and the
+# broadcast coefficients were reloaded from the stack every vector (measured 1.3x
+# slower). Products and sums are integers below 2^24 (2^53), exact in any order, so fused
+# multiply-adds change nothing; nor does scaling (a + half) by 2^-Ft as one fma.
+@jit(inline="always")
+def _taps01(y0, y1, grow, t, a00, a01, a02, a10, a11, a12, n):
+    for j in range(n):
+        s = fma(a00, y0[j], grow[j])
+        s = fma(a01, y0[j + 1], s)
+        s = fma(a02, y0[j + 2], s)
+        s = fma(a10, y1[j], s)
+        s = fma(a11, y1[j + 1], s)
+        t[j] = fma(a12, y1[j + 2], s)
+
+
+@jit(inline="always")
+def _taps2(y2, t, out, a20, a21, a22, scale, hs, one, n):
+    for j in range(n):
+        a = fma(a22, y2[j + 2], fma(a21, y2[j + 1], fma(a20, y2[j], t[j])))
+        v = np.floor(fma(a, scale, hs))
+        v = -one if v < -one else v
+        out[j] = one if v > one else v
+
+
+@jit()
+def _float_flat3(y0, y1, y2, out, grow, Aq, scale, half, one, t):
+    """r = 1, no saturation possible: cell j of ``out`` from y0[j:j+3], y1[j:j+3],
+    y2[j:j+3] and grow[j], in blocks of up to FLAT_BLOCK cells (t: scratch)."""
+    n = grow.shape[0]
+    block = min(FLAT_BLOCK, t.shape[0])
+    hs = half * scale
+    for j0 in range(0, n, block):
+        m = min(block, n - j0)
+        _taps01(y0[j0:], y1[j0:], grow[j0:], t, Aq[0, 0], Aq[0, 1], Aq[0, 2], Aq[1, 0],
+                Aq[1, 1], Aq[1, 2], m)
+        _taps2(y2[j0:], t, out[j0:], Aq[2, 0], Aq[2, 1], Aq[2, 2], scale, hs, one, m)
 
 
 @jit()
 def _float_rows(L, Ln, p0, p1, shift, h, own0, own1, step, params, acc):
-    g, Aq, r, scale, half, one, acc_lo, acc_hi, check = params
+    """The float kernel's step. Gp is g in the buffers' layout (row stride wp = w + 2r,
+    interior at column r, zero frame cells), with hh rows above and below (wrapped when
+    periodic): buffer row p reads Gp row p + shift + hh."""
+    Gp, hh, Aq, r, scale, half, one, acc_lo, acc_hi, check = params
+    wp = L.shape[1]
+    w = wp - 2 * r
+    if r == 1 and not check:
+        # Nothing to count: the rows p0..p1-1 as one flat run (one long loop instead of a
+        # short one per row, twice as fast). The 2r frame cells between two rows get
+        # throw-away values, which the driver then overwrites by the boundary rule.
+        a, b = p0 * wp + 1, (p1 - 1) * wp + 1 + w
+        goff = (shift + hh) * wp
+        ys = L.reshape(-1)
+        gs = Gp.reshape(-1)
+        _float_flat3(ys[a - wp - 1:], ys[a - 1:], ys[a + wp - 1:], Ln.reshape(-1)[a:b],
+                     gs[a + goff:b + goff], Aq, scale, half, one, acc)
+        return 0
     count = 0
     for p in range(p0, p1):
-        gi = wrap(p + shift, h)
+        grow = Gp[p + shift + hh, r:r + w]
         if r == 1:
-            n = _float_row3(L, Ln, p, g[gi], Aq, scale, half, one, acc_lo, acc_hi, check)
+            n = _float_row3(L[p - 1], L[p], L[p + 1], Ln[p, 1:1 + w], grow, Aq, scale, half,
+                            one, acc_lo, acc_hi)
         else:
-            n = _float_row(L, Ln, p, gi, params, acc)
+            n = _float_row(L, Ln, p, grow, params, acc)
         if own0 <= p < own1:
             count += n
     return count
 
 
 @jit()
-def _float_row(L, Ln, p, gi, params, acc):
-    g, Aq, r, scale, half, one, acc_lo, acc_hi, check = params
-    w = acc.shape[0]
+def _float_row(L, Ln, p, grow, params, acc):
+    Aq, r, scale, half, one, acc_lo, acc_hi = params[2:9]
+    w = L.shape[1] - 2 * r
     k = 2 * r + 1
-    grow = g[gi]
     for j in range(w):
         acc[j] = grow[j]
     for di in range(k):
@@ -145,9 +193,84 @@ def _float_row(L, Ln, p, gi, params, acc):
     return nsat
 
 
-# The driver's copies for the two row kernels (see banding.chip_driver).
+@jit()
+def _float_local(xr, grow, c, scale, half, one, acc_lo, acc_hi, check, k, rec_from, mx):
+    """A centre-only A (r = 0): one row through k steps while it is in L1; the largest
+    change of step s >= rec_from into mx[s] (kept if larger). Returns the saturations."""
+    w = xr.shape[0]
+    nsat = 0
+    for s in range(k):
+        m = 0.0
+        rec = s >= rec_from
+        if check:
+            for j in range(w):
+                xo = xr[j]
+                a = grow[j] + c * xo
+                nsat += (a < acc_lo) | (a > acc_hi)
+                a = acc_lo if a < acc_lo else a
+                a = acc_hi if a > acc_hi else a
+                v = np.floor((a + half) * scale)
+                v = -one if v < -one else v
+                v = one if v > one else v
+                xr[j] = v
+                m = max(m, abs(v - xo))   # exact: integers below 2^24
+        elif rec:
+            for j in range(w):
+                xo = xr[j]
+                v = np.floor((grow[j] + c * xo + half) * scale)
+                v = -one if v < -one else v
+                v = one if v > one else v
+                xr[j] = v
+                m = max(m, abs(v - xo))
+        else:
+            for j in range(w):
+                v = np.floor((grow[j] + c * xr[j] + half) * scale)
+                v = -one if v < -one else v
+                xr[j] = one if v > one else v
+        if rec and m > mx[s]:
+            mx[s] = m
+    return nsat
+
+
+@jit(inline="always")    # as if written in the launch: a unit of its own costs more
+def _local_rows(xa, xb, a, b, k, rec_from, params, mx):
+    """The driver's r = 0 schedule: rows [a, b) of xa through k steps into xb."""
+    Gp, hh, Aq, r, scale, half, one, acc_lo, acc_hi, check = params
+    c = Aq[0, 0]
+    count = 0
+    for i in range(a, b):
+        xr = xb[i]
+        src = xa[i]
+        for j in range(xr.shape[0]):
+            xr[j] = src[j]
+        count += _float_local(xr, Gp[i], c, scale, half, one, acc_lo, acc_hi, check, k,
+                              rec_from, mx)
+    return count
+
+
+# The driver's copies for the two row kernels (see banding.chip_driver); the float one
+# also steps centre-only templates (r = 0) with the local schedule.
 INT_ROWS = chip_driver("fixed_int", _int_rows)
-FLOAT_ROWS = chip_driver("fixed_float", _float_rows)
+FLOAT_ROWS = chip_driver("fixed_float", _float_rows, _local_rows)
+
+
+def _effective(Aq, r):
+    """(radius actually used, the matching centre block of Aq): zero outer rings multiply
+    frame cells by zero, so dropping them changes no result."""
+    nz = np.argwhere(Aq != 0)
+    reach = int(np.max(np.abs(nz - r))) if nz.size else 0
+    return reach, np.ascontiguousarray(Aq[r - reach:r + reach + 1, r - reach:r + reach + 1])
+
+
+def _padded_g(g, r, hh, kind, dtype):
+    """g in the layout of the band buffers (row stride w + 2r, interior at column r, zero
+    frame cells) with hh rows above and below (wrapped if periodic)."""
+    h, w = g.shape
+    Gp = np.zeros((h + 2 * hh, w + 2 * r), dtype)
+    rows = np.arange(-hh, h + hh)
+    rows = rows % h if kind == PERIODIC else np.clip(rows, 0, h - 1)
+    Gp[:, r:r + w] = g[rows]
+    return Gp
 
 
 def fixed_run(x, g, Aq, r, Ft, half, one, acc_lo, acc_hi, kind, bvalue, nsteps, stop_below,
@@ -159,8 +282,15 @@ def fixed_run(x, g, Aq, r, Ft, half, one, acc_lo, acc_hi, kind, bvalue, nsteps, 
     accumulator saturations, largest change of the last step in LSBs or NaN).
     ``layout``: (bands, kmax, whole) instead of the automatic plan (tests)."""
     h, w = x.shape
-    layout = plan(h, w, r, nsteps, stop_below > 0) if layout is None else given(layout)
-    scratch = buffers(h, w, r, layout, x.dtype)
+    if arithmetic != "int":
+        # The float kernel runs the radius A actually has: centre-only (EDGE) cells step
+        # independently (r = 0, the local schedule), a 5x5 with a zero ring runs as 3x3.
+        r, Aq = _effective(np.asarray(Aq), r)
+    local = r == 0 and arithmetic != "int"   # (the int kernel has no local schedule)
+    layout = (plan(h, w, r, nsteps, stop_below > 0, local=local) if layout is None
+              else given(layout))
+    # (the float kernel's accumulator scratch: blocks of the flat step, FLAT_BLOCK cells)
+    scratch = buffers(h, w, r, layout, x.dtype, flat_acc=arithmetic != "int", local=local)
     if arithmetic == "int":
         params = (g, Aq, r, Ft, half, one, acc_lo, acc_hi)
         user = INT_ROWS
@@ -170,8 +300,9 @@ def fixed_run(x, g, Aq, r, Ft, half, one, acc_lo, acc_hi, kind, bvalue, nsteps, 
         # Can the accumulator reach its limits at all? (x is the state, |x| <= one.)
         worst = float(np.abs(Aq).sum()) * one + float(np.abs(g).max())
         check = not (worst <= acc_hi and -worst >= acc_lo)
-        params = (g.astype(x.dtype), Aq.astype(x.dtype), r, ft(2.0 ** -Ft), ft(half),
-                  ft(one), ft(acc_lo), ft(acc_hi), check)
+        hh = 0 if layout[2] or local else layout[1] * r
+        params = (_padded_g(g, r, hh, kind, x.dtype), hh, Aq.astype(x.dtype), r,
+                  ft(2.0 ** -Ft), ft(half), ft(one), ft(acc_lo), ft(acc_hi), check)
         user = FLOAT_ROWS
         value = ft(bvalue)
     done, saturations, last = banded_run(user, x, params, r, kind, value, layout, nsteps,

@@ -418,6 +418,7 @@ def _local_rows(xa, xb, a, b, k, rec_from, params, mx):
         for j in range(xr.shape[0]):
             xr[j] = src[j]
         _row_local(xr, Gp[i, c0:c0 + xr.shape[0]], c, dt, lo, hi, fsr, k, rec_from, mx)
+    return 0   # nothing counted
 
 
 # The driver's copy for this kernel (its launchers kept under these names: tests check

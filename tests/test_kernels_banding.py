@@ -2,6 +2,8 @@
 kernels: a launch of k steps that goes past the stop is re-run from its start for exactly
 the steps needed, so the steps done, the state, the saturation count and the analog noise
 (which depends on the step number) are those of a step-by-step run, whatever the plan.
+The fixed kernel's fast paths (the flat 3x3 step, the r = 0 local schedule of a
+centre-only A) are checked against the integer twin under every plan too.
 (The ideal kernel's stop rule under every plan: test_kernels_planar.py.)
 """
 
@@ -87,3 +89,54 @@ def test_analog_stop_rule_under_every_plan(kind):
         assert steps == done and np.allclose(x, want, rtol=0, atol=1e-12)
         for other in results[1:]:
             assert np.array_equal(other[0], x) and other[1:] == (steps, last)
+
+
+FAST_SHAPE = (29, 40)     # a whole band's flat run (29 * 42 cells) spans two blocks
+FAST_LAYOUTS = [(np.array([0, 29]), 1, True), (np.array([0, 29]), 64, True),
+                (np.array([0, 8, 19, 29]), 4, False), (np.array([0, 8, 19, 29]), 7, False),
+                (np.array([0, 15, 29]), 1, False)]
+
+
+def _fast_case(rng, case):
+    """(Aq as the caller gives it, r, g) of the float kernel's fast paths: 'dense' (the
+    flat 3x3 step: nothing can saturate), 'centre' (a centre-only A: r = 0, the local
+    schedule), 'centre-sat' (the same with saturating cells, counted), 'ring' (a 5x5
+    with a zero outer ring: runs as 3x3)."""
+    g = rng.integers(-2**18, 2**18, FAST_SHAPE)
+    if case == "dense":
+        return rng.integers(-60, 61, (3, 3)), 1, g
+    if case == "ring":
+        Aq = np.zeros((5, 5), dtype=np.int64)
+        Aq[1:4, 1:4] = rng.integers(-60, 61, (3, 3))
+        return Aq, 2, g
+    Aq = np.zeros((3, 3), dtype=np.int64)
+    Aq[1, 1] = rng.integers(200, 480)       # a contraction: changes decay
+    if case == "centre-sat":
+        g[::4, ::3] = 2**21
+    return Aq, 1, g
+
+
+@pytest.mark.parametrize("kind", ["fixed", "zero-flux", "periodic"])
+@pytest.mark.parametrize("case", ["dense", "centre", "centre-sat", "ring"])
+def test_fixed_fast_paths_equal_the_integer_twin_under_every_plan(kind, case):
+    rng = np.random.default_rng([len(kind), len(case)])
+    x0 = rng.integers(-1024, 1025, FAST_SHAPE)
+    Aq, r, g = _fast_case(rng, case)
+    code = cnnum.Boundary(kind).code
+    args = (r, 9, 256, 1024, -2**20, 2**20 - 1, code, -512)
+    changes, x = [], x0
+    for _ in range(12):
+        x, _, _, change = naive.fixed_run(x, g, Aq, *args, 1, 2.0**40, "float")
+        changes.append(change)
+    stops = [0.0] + [stop for _, stop in _stop_points(changes, (1, 4))]
+    assert len(stops) >= 2, changes
+    for stop in stops:
+        want, done, sat, last = naive.fixed_run(x0, g, Aq, *args, 12, stop, "float")
+        assert (sat > 0) == (case == "centre-sat")
+        for dtype in (np.float32, np.float64):
+            for layout in FAST_LAYOUTS + [None]:
+                x = x0.astype(dtype)
+                got = fixed_run(x, g, Aq, *args, 12, stop, "float", layout)
+                assert got[:2] == (done, sat), (dtype, layout, stop)
+                assert got[2] == last or np.isnan(got[2]) and np.isnan(last)
+                assert np.array_equal(x, want), (dtype, layout, stop)

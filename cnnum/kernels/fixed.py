@@ -28,6 +28,11 @@ from .planar import fma
 __all__ = ["fixed_run"]
 
 FLAT_BLOCK = 1024   # cells per block of the flat 3x3 step (measured: 1024 best, 320 4 % slower)
+# Most steps per parallel launch (the driver's default is 32): the halo of an inner band
+# edge grows by a row per step, and at 240x320 on two threads 16 steps a launch cost 5 %
+# less than 30 (fewer halo rows recomputed; measured, serially, 8 to 30). A busy machine
+# runs one whole band (no halo, up to the driver's 256 steps a launch) either way.
+KMAX = 16
 
 # The two row kernels are the same source but for the line that scales the accumulator
 # back (kept as two plain functions: sharing a helper defeated vectorisation).
@@ -267,9 +272,11 @@ def _padded_g(g, r, hh, kind, dtype):
     frame cells) with hh rows above and below (wrapped if periodic)."""
     h, w = g.shape
     Gp = np.zeros((h + 2 * hh, w + 2 * r), dtype)
-    rows = np.arange(-hh, h + hh)
-    rows = rows % h if kind == PERIODIC else np.clip(rows, 0, h - 1)
-    Gp[:, r:r + w] = g[rows]
+    Gp[hh:hh + h, r:r + w] = g       # (cast in place: no temporary of the whole picture)
+    if hh:
+        rows = np.arange(-hh, 0)
+        Gp[:hh, r:r + w] = g[rows % h if kind == PERIODIC else 0]
+        Gp[hh + h:, r:r + w] = g[(rows + hh) % h if kind == PERIODIC else h - 1]
     return Gp
 
 
@@ -287,7 +294,7 @@ def fixed_run(x, g, Aq, r, Ft, half, one, acc_lo, acc_hi, kind, bvalue, nsteps, 
         # independently (r = 0, the local schedule), a 5x5 with a zero ring runs as 3x3.
         r, Aq = _effective(np.asarray(Aq), r)
     local = r == 0 and arithmetic != "int"   # (the int kernel has no local schedule)
-    layout = (plan(h, w, r, nsteps, stop_below > 0, local=local) if layout is None
+    layout = (plan(h, w, r, nsteps, stop_below > 0, kmax=KMAX, local=local) if layout is None
               else given(layout))
     # (the float kernel's accumulator scratch: blocks of the flat step, FLAT_BLOCK cells)
     scratch = buffers(h, w, r, layout, x.dtype, flat_acc=arithmetic != "int", local=local)
@@ -298,7 +305,7 @@ def fixed_run(x, g, Aq, r, Ft, half, one, acc_lo, acc_hi, kind, bvalue, nsteps, 
     else:
         ft = x.dtype.type
         # Can the accumulator reach its limits at all? (x is the state, |x| <= one.)
-        worst = float(np.abs(Aq).sum()) * one + float(np.abs(g).max())
+        worst = float(np.abs(Aq).sum()) * one + max(float(g.max()), -float(g.min()))
         check = not (worst <= acc_hi and -worst >= acc_lo)
         hh = 0 if layout[2] or local else layout[1] * r
         params = (_padded_g(g, r, hh, kind, x.dtype), hh, Aq.astype(x.dtype), r,

@@ -131,12 +131,16 @@ def store_constant(g, fmt: FixedFormat) -> tuple[np.ndarray, int]:
 def quantize_state(v, fmt: FixedFormat) -> np.ndarray:
     """q(v): a state, input or boundary value on the state grid (clamped to +-1, not a
     saturation: FSR states live in [-1, 1])."""
-    return np.clip(to_fixed(v, fmt.Fs), -fmt.one, fmt.one)
+    q = to_fixed(v, fmt.Fs)
+    if isinstance(q, np.ndarray):
+        # A fresh array: clamped in place (a picture's run prepares several of these).
+        return np.minimum(np.maximum(q, -fmt.one, out=q), fmt.one, out=q)
+    return np.clip(q, -fmt.one, fmt.one)
 
 
 def from_state(xq, fmt: FixedFormat) -> np.ndarray:
     """xq / 2^Fs, exact in float64."""
-    return np.asarray(xq, dtype=np.float64) / float(fmt.one)
+    return np.divide(xq, float(fmt.one), dtype=np.float64)   # one pass, whatever xq's type
 
 
 @dataclass

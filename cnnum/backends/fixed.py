@@ -93,7 +93,8 @@ class FixedBackend(ChipMixin, Backend):
                    f"({fmt.g_bits}-bit stored g)")
         half = (1 << (fmt.Ft - 1)) if fmt.rounding == "nearest" else 0
         # Worst case |acc + half|: decides whether float registers carry it exactly.
-        bound = float(np.abs(folded.Aq).sum()) * fmt.one + float(np.abs(g).max()) + half
+        bound = (float(np.abs(folded.Aq).sum()) * fmt.one + max(float(g.max()), -float(g.min()))
+                 + half)
         dtype = None if self.arithmetic == "int" else exact_dtype(bound)
         self.last_arithmetic = "int" if dtype is None else "float"
         x = np.ascontiguousarray(fx.quantize_state(x0, fmt), dtype=dtype or np.int64)
@@ -150,12 +151,18 @@ class FixedBackend(ChipMixin, Backend):
     def _input_term(folded, uq, r, boundary, bq) -> np.ndarray:
         """g = Bq (*) uq + gz in int64, once per run."""
         h, w = uq.shape
+        taps = [(di, dj, int(c)) for (di, dj), c in np.ndenumerate(folded.Bq) if c]
+        g = np.empty((h, w), dtype=np.int64)
+        g[...] = folded.gz
+        if all(di == dj == r for di, dj, _ in taps):
+            # A centre-only B (most templates) needs no padded copy of the picture.
+            for _, _, c in taps:
+                g += c * uq
+            return g
         upad = padded(uq, r, boundary, bq)
-        g = np.zeros((h, w), dtype=np.int64) + folded.gz
-        for (di, dj), c in np.ndenumerate(folded.Bq):
-            if c:
-                g += int(c) * upad[di:di + h, dj:dj + w]
-        return np.ascontiguousarray(g)
+        for di, dj, c in taps:
+            g += c * upad[di:di + h, dj:dj + w]
+        return g
 
     @staticmethod
     def _counters(sat: fx.Saturations, folded) -> dict:

@@ -11,10 +11,22 @@ Two exact implementations of the same integer arithmetic:
   only when the worst case |acc| + half is below 2^24 (float32) or 2^53 (float64), where
   every product, partial sum, the scaling by 2^-Ft and the floor are exact; it
   vectorises far better (AVX has no fast int64 multiply).
-Rows are stepped by :mod:`cnnum.kernels.banding`, the temporal-blocking driver shared
-with the ideal kernel (k steps per parallel launch); this module gives it only the row
-kernels. In a row, one coefficient at a time over contiguous columns, zero coefficients
-skipped, selects instead of branches. The slow integer twin is ``tests/naive.py::fixed_run``.
+Steps are driven by :mod:`cnnum.kernels.banding`, the temporal-blocking driver shared
+with the ideal kernel (k steps per parallel launch); this module gives it the row kernels
+and, for a centre-only A, an r = 0 schedule. The float kernel runs the radius A actually
+has (zero outer rings dropped: they multiply frame cells by zero) and reads g laid out
+like the band buffers:
+- 3x3, when the worst case proves the accumulator cannot saturate (nothing to count):
+  the step's rows as one flat run of cells (the frame cells between rows get throw-away
+  values, which the driver overwrites by the boundary rule), in two passes over blocks
+  of cells with fused multiply-adds (exact: every value is an integer in range);
+- 3x3 that may saturate: row by row, the saturations counted, nine products in registers;
+- centre-only (EDGE, ...): no coupling, so each row goes through the launch's k steps
+  while it is in L1 (the driver's local schedule), saturations counted where possible;
+- other radii, and the int arithmetic: one coefficient at a time over contiguous columns,
+  zero coefficients skipped.
+Selects instead of branches throughout. The slow integer twin is
+``tests/naive.py::fixed_run``.
 """
 
 from __future__ import annotations
@@ -28,10 +40,10 @@ from .planar import fma
 __all__ = ["fixed_run"]
 
 FLAT_BLOCK = 1024   # cells per block of the flat 3x3 step (measured: 1024 best, 320 4 % slower)
-# Most steps per parallel launch (the driver's default is 32): the halo of an inner band
-# edge grows by a row per step, and at 240x320 on two threads 16 steps a launch cost 5 %
-# less than 30 (fewer halo rows recomputed; measured, serially, 8 to 30). A busy machine
-# runs one whole band (no halo, up to the driver's 256 steps a launch) either way.
+# Most steps per parallel launch (the driver's default is 32): a band's halo is k rows
+# (r = 1) recomputed by its worker, and at 240x320 in two bands 16 steps a launch cost 5 %
+# less than 30 (measured, 8 to 30 tried). A busy machine runs one whole band (no halo, up
+# to the driver's 256 steps a launch) either way.
 KMAX = 16
 
 # The two row kernels are the same source but for the line that scales the accumulator

@@ -210,59 +210,52 @@ def _float_row(L, Ln, p, grow, params, acc):
     return nsat
 
 
-@jit()
-def _float_local(xr, grow, c, scale, half, one, acc_lo, acc_hi, check, k, rec_from, mx):
-    """A centre-only A (r = 0): one row through k steps while it is in L1; the largest
-    change of step s >= rec_from into mx[s] (kept if larger). Returns the saturations."""
-    w = xr.shape[0]
-    nsat = 0
-    for s in range(k):
-        m = 0.0
-        rec = s >= rec_from
-        if check:
-            for j in range(w):
-                xo = xr[j]
-                a = grow[j] + c * xo
-                nsat += (a < acc_lo) | (a > acc_hi)
-                a = acc_lo if a < acc_lo else a
-                a = acc_hi if a > acc_hi else a
-                v = np.floor((a + half) * scale)
-                v = -one if v < -one else v
-                v = one if v > one else v
-                xr[j] = v
-                m = max(m, abs(v - xo))   # exact: integers below 2^24
-        elif rec:
-            for j in range(w):
-                xo = xr[j]
-                v = np.floor((grow[j] + c * xo + half) * scale)
-                v = -one if v < -one else v
-                v = one if v > one else v
-                xr[j] = v
-                m = max(m, abs(v - xo))
-        else:
-            for j in range(w):
-                v = np.floor((grow[j] + c * xr[j] + half) * scale)
-                v = -one if v < -one else v
-                xr[j] = one if v > one else v
-        if rec and m > mx[s]:
-            mx[s] = m
-    return nsat
-
-
-@jit(inline="always")    # as if written in the launch: a unit of its own costs more
+@jit()   # a unit of its own: inlined, it cost the parallel launcher's compile more
 def _local_rows(xa, xb, a, b, k, rec_from, params, mx):
-    """The driver's r = 0 schedule: rows [a, b) of xa through k steps into xb."""
+    """The driver's r = 0 schedule for a centre-only A: each row of [a, b) from xa through
+    k steps into xb while it is in L1; the largest change of step s >= rec_from into
+    mx[s] (kept if larger). Returns the saturations."""
     Gp, hh, Aq, r, scale, half, one, acc_lo, acc_hi, check = params
     c = Aq[0, 0]
-    count = 0
+    nsat = 0
     for i in range(a, b):
         xr = xb[i]
         src = xa[i]
-        for j in range(xr.shape[0]):
+        grow = Gp[i]
+        w = xr.shape[0]
+        for j in range(w):
             xr[j] = src[j]
-        count += _float_local(xr, Gp[i], c, scale, half, one, acc_lo, acc_hi, check, k,
-                              rec_from, mx)
-    return count
+        for s in range(k):
+            m = 0.0
+            rec = s >= rec_from
+            if check:
+                for j in range(w):
+                    xo = xr[j]
+                    acc = grow[j] + c * xo
+                    nsat += (acc < acc_lo) | (acc > acc_hi)
+                    acc = acc_lo if acc < acc_lo else acc
+                    acc = acc_hi if acc > acc_hi else acc
+                    v = np.floor((acc + half) * scale)
+                    v = -one if v < -one else v
+                    v = one if v > one else v
+                    xr[j] = v
+                    m = max(m, abs(v - xo))   # exact: integers below 2^24
+            elif rec:
+                for j in range(w):
+                    xo = xr[j]
+                    v = np.floor((grow[j] + c * xo + half) * scale)
+                    v = -one if v < -one else v
+                    v = one if v > one else v
+                    xr[j] = v
+                    m = max(m, abs(v - xo))
+            else:
+                for j in range(w):
+                    v = np.floor((grow[j] + c * xr[j] + half) * scale)
+                    v = -one if v < -one else v
+                    xr[j] = one if v > one else v
+            if rec and m > mx[s]:
+                mx[s] = m
+    return nsat
 
 
 # The driver's copies for the two row kernels (see banding.chip_driver); the float one

@@ -161,7 +161,7 @@ def _float_rows(L, Ln, p0, p1, shift, h, own0, own1, step, params, acc):
     w = wp - 2 * r
     if r == 1 and not check:
         # Nothing to count: the rows p0..p1-1 as one flat run (one long loop instead of a
-        # short one per row, twice as fast). The 2r frame cells between two rows get
+        # short one per row: measured 1.2x). The 2r frame cells between two rows get
         # throw-away values, which the driver then overwrites by the boundary rule.
         a, b = p0 * wp + 1, (p1 - 1) * wp + 1 + w
         goff = (shift + hh) * wp

@@ -12,7 +12,8 @@ Rows (G = giga cell-steps per second, best of alternating timings, load printed)
   a 3x3 cell-step (9 multiply-adds) could reach;
 - ideal float64, same, target 30x the scipy loop;
 - analog with per-step noise (ace16k@3, its mismatch) at 128x128, target 2 G, with the
-  profiles' splitmix64 noise and with ``analog.noise_generator=hash32``;
+  profiles' splitmix64 noise and with ``analog.noise_generator=hash32`` (and, for what
+  the noise costs, without noise: no target);
 - castle12 at 240x320, 3x3 dense and centre-only EDGE, target 2x the 2.0 G of 2026-12-14
   (4 G);
 - a radius-2 (5x5) dense template against the 3x3 one on the ideal kernel, per tap: a
@@ -170,6 +171,7 @@ def radius_row(reps, target):
 
 
 HASH32 = {"analog.noise_generator": "hash32"}
+QUIET = {"analog.noise": 0.0}
 
 
 def chip_rows(reps, seconds):
@@ -177,11 +179,12 @@ def chip_rows(reps, seconds):
     for chip, overrides, shape, name, target in (
             ("ace16k@3", None, (128, 128), "dense", 2.0),
             ("ace16k@3", HASH32, (128, 128), "dense", 2.0),
+            ("ace16k@3", QUIET, (128, 128), "dense", None),     # what the noise costs
             ("castle12@1", None, (240, 320), "dense", 4.0),
             ("castle12@1", None, (240, 320), "EDGE", 4.0)):
         r = bench_case(chip, overrides, shape, name, target, reps, seconds)
         rows.append({"row": f"{r['chip']} {name} {shape[0]}x{shape[1]}", "G": r["chip_Gcs"],
-                     "targets": {"G": target}})
+                     "targets": {} if target is None else {"G": target}})
     return rows
 
 

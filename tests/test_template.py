@@ -96,6 +96,24 @@ def test_unstable_dt_is_refused_with_the_limit():
         cnnum.apply("DIFFUS", x0=np.zeros((5, 5)), dt=1.6)
 
 
+def test_the_stability_check_remembers_only_what_it_found_stable():
+    # check_dt keeps stable (template, dt, method) triples; an unstable step, or a
+    # template differing in one coefficient, is still checked and refused every time.
+    from cnnum.stability import check_dt
+
+    A = np.array([[0.0, 1.0, 0.0], [1.0, 2.0, 1.0], [0.0, 1.0, 0.0]])
+    check_dt(A, 0.5, "euler")
+    check_dt(A, 0.5, "euler")
+    for _ in range(2):
+        with pytest.raises(StabilityError, match="use dt <= 0.667"):
+            check_dt(A, 1.5, "euler")
+    worse = A.copy()
+    worse[1, 1] = -8.0
+    with pytest.raises(StabilityError):
+        check_dt(worse, 0.5, "euler")
+    check_dt(A, 0.5, "euler")
+
+
 def test_x0_forms():
     t = cnnum.Template(A=2, B=0, z=0, u="none")
     assert np.array_equal(cnnum.apply(t, x0=np.array([[0.2, -0.1]])), [[1, -1]])

@@ -365,13 +365,17 @@ class AnalogBackend(ChipMixin, Backend):
     def recall(self, stored: StoredLAM, now: float) -> np.ndarray:
         """A LAM read at chip time ``now``: the stored values decayed towards
         ``lam_droop_to`` (0 up to v3; a rail where the storage node leaks to a supply)."""
-        age = max(0.0, float(now) - stored.written_at)
-        keep = np.exp(-self.params["lam_decay_per_s"] * age)
         v = stored.values
         out = np.empty(v.shape)
-        recalled(v.reshape(-1), float(keep), float(self.params["lam_droop_to"]),
-                 out.reshape(-1))
+        recalled(v.reshape(-1), self.retention(stored.written_at, now),
+                 float(self.params["lam_droop_to"]), out.reshape(-1))
         return out
+
+    def retention(self, written_at: float, now: float) -> float:
+        """The fraction of a LAM value written at ``written_at`` kept at chip time ``now``
+        (towards ``lam_droop_to``): exp(-lam_decay_per_s * age), numpy's exp."""
+        age = max(0.0, float(now) - written_at)
+        return float(np.exp(-self.params["lam_decay_per_s"] * age))
 
     def io_in(self, values) -> np.ndarray:
         return _quantise(values, self.params["dac_bits"])

@@ -182,8 +182,8 @@ class ControllerChain:
     errors (see :meth:`cnnum.backends.base.Backend.controller_chain`) in one compiled
     call (:func:`cnnum.kernels.analog_memory.controller_tick`): the kernels ``io_in``,
     ``store``, ``recall``, ``set_input``, ``advance``, ``output`` and ``io_out`` call, in
-    their order, on the same values, without their per-call set-up. The decay factors
-    exp(-rate * age) are numpy's, worked out here as ``recall`` does; the backend's write
+    their order, on the same values, without their per-call set-up. The decay factors are
+    the backend's ``retention``, as ``recall``'s; the backend's write
     counter and the slot's noise step advance as theirs do."""
 
     def __init__(self, backend, slot, in_layer: int, out_layers):
@@ -191,7 +191,7 @@ class ControllerChain:
         self.backend, self.slot = backend, slot
         self.dac, self.adc = int(p["dac_bits"]), int(p["adc_bits"])
         self.sigma = float(p["lam_write_error"])
-        self.decay, self.to = p["lam_decay_per_s"], float(p["lam_droop_to"])
+        self.to = float(p["lam_droop_to"])
         self.key = backend._lam_key
         self.in_layer = int(in_layer)
         self.out_layers = np.array(out_layers, np.int64)
@@ -200,17 +200,14 @@ class ControllerChain:
         self._scratch = np.empty((2, n))
         self._keeps = np.empty(1 + len(out_layers))
 
-    def _keep(self, written_at, now) -> float:
-        return float(np.exp(-self.decay * max(0.0, float(now) - written_at)))
-
     def tick(self, values, t_write, t_read, times, steps, dt):
         slot, k = self.slot, len(self.out_layers)
         n, h, amp = slot._plans[steps, dt]
         t_in = float(t_write)
         keeps = self._keeps
-        keeps[0] = self._keep(t_in, t_read)
+        keeps[0] = self.backend.retention(t_in, t_read)
         for i, (t_w, t_r) in enumerate(times):
-            keeps[1 + i] = self._keep(float(t_w), t_r)
+            keeps[1 + i] = self.backend.retention(float(t_w), t_r)
         cells = self._scratch.shape[1]
         lam_in, lam_outs, outs = np.empty(cells), np.empty((k, cells)), np.empty((k, cells))
         write = self.backend.writes

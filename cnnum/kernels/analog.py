@@ -33,8 +33,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .banding import banded_run, buffers, chip_driver, given, plan, wrap
-from .config import PERIODIC, jit
+from .banding import banded_run, buffers, chip_driver, given, laid_out, plan, wrap
+from .config import jit
 
 __all__ = ["analog_run"]
 
@@ -58,12 +58,23 @@ _IH8_MEAN32 = np.float32(4 * 255 / 2)
 NOISE_SD = {"splitmix64": IRWIN_HALL_SD, "hash32": float(np.sqrt(4 * (256.0**2 - 1) / 12))}
 
 
-@jit()
-def splitmix64(z):
-    z = z + _GOLDEN
+@jit(inline="always")
+def _mix64(z):
+    """splitmix64's output function (inlined, so the loops calling it vectorise)."""
     z = (z ^ (z >> _S30)) * _M1
     z = (z ^ (z >> _S27)) * _M2
     return z ^ (z >> _S31)
+
+
+@jit(inline="always")
+def fields16(z):
+    """The sum of the four 16-bit fields of a 64-bit word (Irwin-Hall, n = 4)."""
+    return (z & _MASK16) + ((z >> _S16) & _MASK16) + ((z >> _S32) & _MASK16) + (z >> _S48)
+
+
+@jit()
+def splitmix64(z):
+    return _mix64(z + _GOLDEN)
 
 
 @jit()
@@ -82,17 +93,13 @@ def _analog_rows(L, Ln, p0, p1, shift, h, own0, own1, step, params, acc):
 
 
 # --- the unit noise: a cell's centred Irwin-Hall sum, from its counter --------------------
-# Each written out so that the loops calling them vectorise (a call would stop that).
+# Inlined, so that the loops calling them vectorise (a call would stop that).
 
 @jit(inline="always")
 def _noise64(base, cell):
-    """splitmix64 of base + cell, its four 16-bit fields summed and centred."""
-    z = base + np.uint64(cell)
-    z = (z ^ (z >> _S30)) * _M1
-    z = (z ^ (z >> _S27)) * _M2
-    z = z ^ (z >> _S31)
-    s = (z & _MASK16) + ((z >> _S16) & _MASK16) + ((z >> _S32) & _MASK16) + (z >> _S48)
-    return np.float32(np.int32(s)) - _IH_MEAN32
+    """splitmix64's mix of base + cell (base: the step's key + the golden ratio), its
+    four 16-bit fields summed and centred."""
+    return np.float32(np.int32(fields16(_mix64(base + np.uint64(cell))))) - _IH_MEAN32
 
 
 @jit(inline="always")
@@ -168,9 +175,8 @@ def _analog_flat(L, Ln, p0, p1, shift, step, params, acc):
     (:func:`analog_run`), the noise counters' cell numbers in ``cells``. The same
     arithmetic in the same order as :func:`_analog_row`: the same states (but for the
     sign of a zero, see :func:`_dense_pass`)."""
-    g, coef, amp, key, folded, rate, hh, cells, gen32 = (
-        params[0], params[1], params[3], params[4], params[6], params[7], params[12],
-        params[13], params[14])
+    (g, coef, taps, amp, key, r, folded, rate, sat, slope, shaped, flat, hh, cells,
+     gen32) = params
     wp = L.shape[1]
     w = wp - 2
     a, b = p0 * wp + 1, (p1 - 1) * wp + 1 + w
@@ -306,10 +312,16 @@ def analog_run(x, g, coef, taps, inv_tau, dt, noise_amp, key, r, kind, value, ns
     cells = np.zeros((1, 1), dtype=np.uint32)
     if flat:
         hh = 0 if layout[2] else layout[1] * r
-        numbers = np.arange(h * w, dtype=np.uint32).reshape(h, w)
-        cells = _padded(_mixed(numbers) if gen32 else numbers, r, hh, kind)
-        G, C = _padded(G, r, hh, kind), _padded(C, r, hh, kind)
-        R = R if folded else _padded(R, r, hh, kind)
+        wp = w + 2 * r
+
+        def lay(a):
+            return laid_out(a, hh, kind, r, wp)
+
+        if noise_amp > 0:
+            numbers = np.arange(h * w, dtype=np.uint32).reshape(h, w)
+            cells = lay(_mixed(numbers) if gen32 else numbers)
+        G, C = lay(G), lay(C)
+        R = R if folded else lay(R)
         acc = np.zeros((acc.shape[0], Ya.shape[1] * Ya.shape[2]), dtype=x.dtype)   # noise
     else:
         acc = np.zeros((acc.shape[0], 2 * w), dtype=x.dtype)    # the sums, the noise
@@ -326,22 +338,12 @@ def analog_run(x, g, coef, taps, inv_tau, dt, noise_amp, key, r, kind, value, ns
 FLAT_CELLS = 256
 
 
+@jit()
 def _mixed(numbers):
-    """hash32's cell numbers: mix32 of each (numpy twin of the kernel's, uint32 wraps)."""
-    z = numbers.astype(np.uint32)
-    z = (z ^ (z >> np.uint32(16))) * _K1
-    z = (z ^ (z >> np.uint32(15))) * _K2
-    return z ^ (z >> np.uint32(16))
-
-
-def _padded(a, r, hh, kind):
-    """A per-cell array (..., H, W) in the band buffers' flat layout: rows of W + 2r
-    cells, the interior at column r, zeros in the frame columns, with ``hh`` rows above
-    and below for the halos (wrapped when periodic, else the edge rows: a band never
-    computes rows outside the array there)."""
-    h, w = a.shape[-2:]
-    rows = np.arange(-hh, h + hh)
-    rows = rows % h if kind == PERIODIC else np.clip(rows, 0, h - 1)
-    out = np.zeros(a.shape[:-2] + (h + 2 * hh, w + 2 * r), dtype=a.dtype)
-    out[..., r:r + w] = a[..., rows, :]
+    """hash32's cell numbers: mix32 of each (compiled only where hash32 runs)."""
+    out = np.empty_like(numbers)
+    flat, res = numbers.reshape(-1), out.reshape(-1)
+    for i in range(flat.size):
+        res[i] = mix32(flat[i])
     return out
+

@@ -449,6 +449,36 @@ def aligned_zeros(shape, dtype, align=64):
     return buf[off:off + n].reshape(shape)
 
 
+def effective(A):
+    """(the radius a (2R+1)^2 template actually reaches, its matching centre block): zero
+    outer rings multiply frame cells by zero, so dropping them changes no result, and a
+    centre-only template (radius 0) couples no cells."""
+    r = A.shape[0] // 2
+    nz = np.argwhere(A != 0)
+    reach = int(np.max(np.abs(nz - r))) if nz.size else 0
+    return reach, np.ascontiguousarray(A[r - reach:r + reach + 1, r - reach:r + reach + 1])
+
+
+def laid_out(a, hh, kind, c0, wp, dtype=None):
+    """A per-cell array (..., H, W) in the band buffers' flat layout, for a user whose
+    step reads it at the buffers' flat indices: rows of stride ``wp`` (64-byte aligned),
+    the interior at column ``c0``, zeros in the other cells, with ``hh`` rows above and
+    below for the halos (wrapped when periodic, else copies of the edge rows: a band never
+    computes rows outside the array there). ``dtype``: the copy's (default a's)."""
+    h, w = a.shape[-2:]
+    out = aligned_zeros(a.shape[:-2] + (h + 2 * hh, wp), dtype or a.dtype)
+    out[..., hh:hh + h, c0:c0 + w] = a       # (cast in place: no temporary of the picture)
+    if hh:
+        above, below = np.arange(-hh, 0), np.arange(h, h + hh)
+        if kind == PERIODIC:
+            above, below = above % h, below % h
+        else:
+            above, below = np.zeros(hh, np.int64), np.full(hh, h - 1)
+        out[..., :hh, c0:c0 + w] = a[..., above, :]
+        out[..., hh + h:, c0:c0 + w] = a[..., below, :]
+    return out
+
+
 def buffers(h, w, r, layout, dtype, wp=None, state=False, flat_acc=False, local=False):
     """Per-worker scratch for :func:`banded_run`: X (the state: only with ``state``), Ya, Yb
     (padded rows of stride ``wp``, default w + 2r, 64-byte aligned), an accumulator row of

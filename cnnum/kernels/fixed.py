@@ -33,8 +33,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .banding import banded_run, buffers, chip_driver, given, plan, wrap
-from .config import PERIODIC, jit
+from .banding import banded_run, buffers, chip_driver, effective, given, laid_out, plan, wrap
+from .config import jit
 from .planar import fma
 
 __all__ = ["fixed_run"]
@@ -264,27 +264,6 @@ INT_ROWS = chip_driver("fixed_int", _int_rows)
 FLOAT_ROWS = chip_driver("fixed_float", _float_rows, _local_rows)
 
 
-def _effective(Aq, r):
-    """(radius actually used, the matching centre block of Aq): zero outer rings multiply
-    frame cells by zero, so dropping them changes no result."""
-    nz = np.argwhere(Aq != 0)
-    reach = int(np.max(np.abs(nz - r))) if nz.size else 0
-    return reach, np.ascontiguousarray(Aq[r - reach:r + reach + 1, r - reach:r + reach + 1])
-
-
-def _padded_g(g, r, hh, kind, dtype):
-    """g in the layout of the band buffers (row stride w + 2r, interior at column r, zero
-    frame cells) with hh rows above and below (wrapped if periodic)."""
-    h, w = g.shape
-    Gp = np.zeros((h + 2 * hh, w + 2 * r), dtype)
-    Gp[hh:hh + h, r:r + w] = g       # (cast in place: no temporary of the whole picture)
-    if hh:
-        rows = np.arange(-hh, 0)
-        Gp[:hh, r:r + w] = g[rows % h if kind == PERIODIC else 0]
-        Gp[hh + h:, r:r + w] = g[(rows + hh) % h if kind == PERIODIC else h - 1]
-    return Gp
-
-
 def fixed_run(x, g, Aq, r, Ft, half, one, acc_lo, acc_hi, kind, bvalue, nsteps, stop_below,
               arithmetic, layout=None):
     """Run up to ``nsteps`` steps in place on the state ``x`` (H, W): int64, or float32 /
@@ -297,7 +276,7 @@ def fixed_run(x, g, Aq, r, Ft, half, one, acc_lo, acc_hi, kind, bvalue, nsteps, 
     if arithmetic != "int":
         # The float kernel runs the radius A actually has: centre-only (EDGE) cells step
         # independently (r = 0, the local schedule), a 5x5 with a zero ring runs as 3x3.
-        r, Aq = _effective(np.asarray(Aq), r)
+        r, Aq = effective(np.asarray(Aq))
     local = r == 0 and arithmetic != "int"   # (the int kernel has no local schedule)
     layout = (plan(h, w, r, nsteps, stop_below > 0, kmax=KMAX, local=local) if layout is None
               else given(layout))
@@ -313,7 +292,7 @@ def fixed_run(x, g, Aq, r, Ft, half, one, acc_lo, acc_hi, kind, bvalue, nsteps, 
         worst = float(np.abs(Aq).sum()) * one + max(float(g.max()), -float(g.min()))
         check = not (worst <= acc_hi and -worst >= acc_lo)
         hh = 0 if layout[2] or local else layout[1] * r
-        params = (_padded_g(g, r, hh, kind, x.dtype), hh, Aq.astype(x.dtype), r,
+        params = (laid_out(g, hh, kind, r, w + 2 * r, x.dtype), hh, Aq.astype(x.dtype), r,
                   ft(2.0 ** -Ft), ft(half), ft(one), ft(acc_lo), ft(acc_hi), check)
         user = FLOAT_ROWS
         value = ft(bvalue)

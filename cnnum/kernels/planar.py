@@ -44,7 +44,7 @@ from numba.core import types
 from numba.extending import intrinsic
 
 from . import banding
-from .config import PERIODIC, free_threads, jit, pjit, twin
+from .config import free_threads, jit, pjit, twin
 from .padding import fill_frame, fill_row_ends, set_interior
 
 # fill_frame and set_interior are padding's, offered here too (the ideal backend's callers
@@ -443,14 +443,6 @@ def _plan(h, w, r, itemsize, nsteps, tol, threads):
                         row_bytes=4 * (w + 2 * r) * itemsize, local=True, free=_free_threads)
 
 
-def _effective(A):
-    """(radius actually used, the matching centre block of A)."""
-    r = A.shape[0] // 2
-    nz = np.argwhere(A != 0)
-    reach = int(np.max(np.abs(nz - r))) if nz.size else 0
-    return reach, np.ascontiguousarray(A[r - reach:r + reach + 1, r - reach:r + reach + 1])
-
-
 def _layout(w, r, itemsize):
     """(interior offset c0, row stride wp) of the padded buffers: c0 >= r, wp >= c0 + w + r,
     both multiples of 32 bytes, so that interior rows start aligned."""
@@ -459,17 +451,6 @@ def _layout(w, r, itemsize):
     vl = max(1, 32 // itemsize)
     c0 = -(-r // vl) * vl
     return c0, -(-(c0 + w + r) // vl) * vl
-
-
-def _padded_g(g, r, hh, kind, c0, wp):
-    """g in the padded layout (zeros between rows), with hh rows above and below
-    (wrapped if periodic)."""
-    h, w = g.shape
-    Gp = banding.aligned_zeros((h + 2 * hh, wp), g.dtype)
-    rows = np.arange(-hh, h + hh)
-    rows = rows % h if kind == PERIODIC else np.clip(rows, 0, h - 1)
-    Gp[:, c0:c0 + w] = g[rows]
-    return Gp
 
 
 def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0, plan=None):
@@ -493,7 +474,7 @@ def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0, plan=None):
     h, w = x.shape
     if nsteps <= 0:
         return 0, np.inf
-    r, Ad = _effective(np.asarray(A, dtype=ft))
+    r, Ad = banding.effective(np.asarray(A, dtype=ft))
     if plan is None:
         plan = _plan(h, w, r, x.itemsize, nsteps, float(tol), banding.threads())
     else:
@@ -501,7 +482,7 @@ def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0, plan=None):
         plan = np.asarray(bands, np.int64), int(kmax), bool(whole), int(nw)
     hh = 0 if plan[2] else plan[1] * r
     c0, wp = _layout(w, r, x.itemsize)
-    Gp = _padded_g(np.asarray(g, dtype=ft), r, hh, kind, c0, wp)
+    Gp = banding.laid_out(np.asarray(g), hh, kind, c0, wp, ft)
     scratch = banding.buffers(h, w, r, plan, ft, wp=wp, state=True, flat_acc=True, local=True)
     params = (Gp, hh, c0, Ad, dt, ft(-1), ft(1), bool(fsr))
     done, _, last = banding.banded_run(IDEAL5 if r == 2 else IDEAL, x, params, r, int(kind),

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .analog import IRWIN_HALL_MEAN, IRWIN_HALL_SD, splitmix64
+from .analog import IRWIN_HALL_MEAN, IRWIN_HALL_SD, fields16, splitmix64
 from .config import jit, twin
 from .padding import copy2d
 
@@ -46,9 +46,7 @@ def unit_noise(key, step, cell):
     """A unit-variance, zero-mean Irwin-Hall(4) variate of (key, step, cell)."""
     z = splitmix64(key ^ splitmix64(np.uint64(step) * np.uint64(0x100000001B3)
                                     + np.uint64(cell)))
-    s = (z & np.uint64(0xFFFF)) + ((z >> np.uint64(16)) & np.uint64(0xFFFF)) \
-        + ((z >> np.uint64(32)) & np.uint64(0xFFFF)) + (z >> np.uint64(48))
-    return (float(s) - IRWIN_HALL_MEAN) / IRWIN_HALL_SD
+    return (float(fields16(z)) - IRWIN_HALL_MEAN) / IRWIN_HALL_SD
 
 
 @jit()

@@ -188,6 +188,15 @@ def chip_rows(reps, seconds):
     return rows
 
 
+def noise_costs(rows) -> dict:
+    """What each generator's noise adds to a cell-step, from the three ace16k rows."""
+    g = {("hash32" if "hash32" in r["row"] else "quiet" if "noise=0" in r["row"]
+          else "splitmix64"): r["G"] for r in rows if r["row"].startswith("ace16k")}
+    cost = {k: 1.0 / g[k] - 1.0 / g["quiet"] for k in ("splitmix64", "hash32")}
+    return {"splitmix64_ns": cost["splitmix64"], "hash32_ns": cost["hash32"],
+            "ratio": cost["splitmix64"] / cost["hash32"] if cost["hash32"] > 0 else float("nan")}
+
+
 def verdicts(row) -> list[str]:
     out = []
     for key, want in row["targets"].items():
@@ -218,8 +227,12 @@ def main(argv=None):
             row["peak_fraction"] = row["G"] / (peak / 9e9)
         extra = f", {row['peak_fraction']:.0%} of the FMA peak" if "peak_fraction" in row else ""
         print(f"{row['row']}: {row['G']:.2f} G{extra}; " + "; ".join(verdicts(row)))
+    noise = noise_costs(rows)
+    print(f"the noise's cost per cell-step of an ace16k@3 run (its time less the noiseless "
+          f"run's): splitmix64 {noise['splitmix64_ns']:.2f} ns, hash32 "
+          f"{noise['hash32_ns']:.2f} ns ({noise['ratio']:.1f}x less)")
     result = {"load_before": load, "load_after": os.getloadavg()[0], "fma_per_s": peak,
-              "fma_rates": rates, "rows": rows}
+              "fma_rates": rates, "rows": rows, "noise": noise}
     print(f"load after {result['load_after']:.2f}")
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2))

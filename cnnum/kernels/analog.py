@@ -23,9 +23,9 @@ four fields, summed and centred (Irwin-Hall, n = 4), have unit variance after NO
 near-Gaussian shape (kurtosis 2.7, tails cut at 3.5 sigma). Two generators (the
 profile's ``analog.noise_generator``): splitmix64 (every profile) reads four 16-bit
 fields of a 64-bit hash; hash32 four 8-bit fields of a 32-bit one (mix32 of the cell's
-mixed number xor the step's key), whose cost per cell-step is a quarter to a third of
-splitmix64's (3.9-4.1x less in two runs on 2026-12-22: ``benchmarks/bench_targets.py`` prints it
-from its ace16k rows with each generator and without noise) because AVX2 multiplies
+mixed number xor the step's key), whose cost per cell-step is about a quarter of
+splitmix64's (3.9-4.1x less in two runs on 2026-12-22: ``benchmarks/bench_targets.py``
+prints it from its ace16k rows with each generator and without noise) because AVX2 multiplies
 32-bit lanes natively and 64-bit ones not at all. Counter-based noise is deterministic for
 a key whatever the thread schedule or banding, and vectorises. The slow twin is
 ``tests/naive.py::analog_run``.

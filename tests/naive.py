@@ -636,6 +636,29 @@ def fixed_advance(x, gext, gz, Aq, Bq, src, shape, boundaries, shift, half, one,
     return x.astype(np.int64), nsat, gsat
 
 
+def fixed_tick(values, frac_bits, layer, x, gext, gz, Aq, Bq, src, shape, boundaries, shift,
+               half, one, lo, hi, g_word, nsteps, out_layers):
+    """A controller's tick on the fixed-point chip, as the machine's handlers make it: IN
+    and the LAM write (the state grid, twice), NIN (layer ``layer``'s input term of the
+    LAM's codes, stored as clamp((g + ghalf) // 2^gshift, glo, ghi) * 2^gshift, counted),
+    NRUN (``fixed_advance``), then per driven layer its outputs x / one on the grid (NOUT)
+    and that again (OUT). Returns (x, gext, lam_in, lam_outs, outs, (input, accumulator,
+    stored-g saturations))."""
+    lam_in = state_grid(state_grid(values, frac_bits), frac_bits)
+    gext = np.array(gext, dtype=np.int64)
+    g = fixed_input_term(Bq[layer], state_codes(lam_in, frac_bits), shape, boundaries[layer],
+                         gz[layer])
+    gshift, ghalf, glo, ghi = g_word
+    words = [(int(v) + ghalf) // 2 ** gshift for v in g]
+    nin = sum(1 for w in words if w < glo or w > ghi)
+    gext[layer] = [min(max(w, glo), ghi) * 2 ** gshift for w in words]
+    x, nsat, gsat = fixed_advance(x, gext, gz, Aq, Bq, src, shape, boundaries, shift, half,
+                                  one, lo, hi, nsteps, g_word)
+    lam_outs = [state_grid(x[q] / float(one), frac_bits) for q in out_layers]
+    outs = [state_grid(v, frac_bits) for v in lam_outs]
+    return x, gext, lam_in, np.array(lam_outs), np.array(outs), (nin, nsat, gsat)
+
+
 # --- a whole network (the robot's tiny networks) -----------------------------------------
 
 def correlate_periodic(y, k):

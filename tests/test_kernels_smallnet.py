@@ -161,3 +161,46 @@ def test_fixed_advance_matches_twin(half, stored):
         g_saturations += gsat
     assert saturations > 0
     assert (g_saturations > 0) == stored
+
+
+@pytest.mark.parametrize("stored", [False, True], ids=["g-whole", "g-stored"])
+def test_fixed_tick_matches_twin(stored):
+    """The fused fixed-point control tick against the composition of its twins, bit for
+    bit: LAMs, outputs, states, stored input terms and every saturation count; narrow
+    words, so the input's stored g, the accumulator and a layer's stored g all saturate."""
+    rng = np.random.default_rng([stored, 3])
+    frac, one, shift, lo, hi = 8, 256, 6, -2**15, 2**15 - 1
+    g_word = (4, 2, -2000, 1999) if stored else (0, 0, np.iinfo(np.int64).min,
+                                                 np.iinfo(np.int64).max)
+    fills = np.array([value for _, value in INT_BOUNDARIES], np.int64)
+    counts = np.zeros(3, np.int64)
+    for case in range(12):
+        shape = SHAPES[case % len(SHAPES)]
+        cells = shape[0] * shape[1]
+        tables, _ = _flat(shape, 1, INT_BOUNDARIES)
+        x0 = rng.integers(-one, one + 1, (3, cells))
+        gext, gz = rng.integers(-8000, 8000, (2, 3, cells))
+        Aq, Bq = rng.integers(-120, 120, (2, 3, 9))
+        src = np.array([-1, 0, 1], np.int64)
+        layer, out_layers = case % 2, np.array([[1, 2], [2]][case % 2], np.int64)
+        # in and out of range, or small enough that the input's g fits its word
+        values = rng.uniform(-1.3, 1.3, cells) * (1.0 if case % 3 == 0 else 0.02)
+        values[rng.random(cells) < 0.2] = 0.5 / one          # a tie of the grid's rounding
+        x, g = x0.copy(), gext.copy()
+        y, work = np.empty((3, cells)), np.empty(cells)
+        lams = np.full((1 + 2 * out_layers.size, cells), np.nan)
+        got = smallnet.fixed_tick(values, frac, layer, x, np.empty_like(x), g, gz, Aq, Bq,
+                                  src, tables, fills, shift, 32, one, lo, hi, g_word, 5,
+                                  out_layers, y, work, lams)
+        want = naive.fixed_tick(values, frac, layer, x0, gext, gz, Aq, Bq, src, shape,
+                                INT_BOUNDARIES, shift, 32, one, lo, hi, g_word, 5, out_layers)
+        assert got == want[5]
+        assert np.array_equal(x, want[0]) and np.array_equal(g, want[1])
+        k = out_layers.size
+        assert lams[0].tobytes() == want[2].tobytes()
+        assert lams[1:1 + k].tobytes() == want[3].tobytes()
+        assert lams[1 + k:].tobytes() == want[4].tobytes()
+        assert np.array_equal(y, x / float(one))
+        counts += got
+    assert counts[1] > 0
+    assert (counts[0] > 0) == (counts[2] > 0) == stored

@@ -98,6 +98,28 @@ def test_other_chip_instances_and_formats():
         assert planned.machine.chip_time == general.machine.chip_time
 
 
+def test_saturations_counted_as_the_general_loop_counts_them_and_strict_has_no_plan():
+    """A 14-bit accumulator saturates on most ticks: the plan counts what the general loop
+    counts. In strict mode a saturation is an error that names its instruction, so a
+    strict chip offers no chain and the general loop runs (and locates it)."""
+    pc, _ = controller("castle12", "castle12", {"fixed.acc_bits": 14})
+    planned, general = run_pair(pc, 100, np.random.default_rng(9))
+    assert planned.machine._plan is not None
+    ours, theirs = (b.machine.slots[0].inner.sat.counts for b in (planned, general))
+    assert ours == theirs and ours["accumulator"] > 0
+    slot = planned.machine.slots[0].inner
+    strict_chip = backends.get("castle12", overrides={"fixed.strict": True})
+    assert strict_chip.controller_chain(slot, slot.shape, 0, [1]) is None
+    assert planned.machine.backend.controller_chain(slot, slot.shape, 0, [1]) is not None
+    strict = ProgramController(pc.program, pc.harness, "castle12", 0,      # the compiler's
+                               {"fixed.acc_bits": 14, "fixed.strict": True})  # check is strict
+    brain = ProgramBrain(strict, 3)
+    with pytest.raises(MachineError, match=r"at \d+ \(NRUN .*accumulator saturation"):
+        for _ in range(3):
+            brain.tick(np.zeros(6))
+    assert brain.machine._plan is None
+
+
 def test_without_a_plan_where_the_run_needs_the_general_loop():
     pc, _ = controller("ace16k", "ace16k")
     brain = ProgramBrain(pc, 0)

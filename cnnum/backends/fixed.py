@@ -180,10 +180,11 @@ class FixedBackend(ChipMixin, Backend):
 
     def controller_chain(self, slot, shape, in_layer, out_layers):
         """The network slot's control tick on the state grid:
-        :class:`~cnnum.backends.fixed_network.FixedChain`."""
+        :class:`~cnnum.backends.fixed_network.FixedChain`. None in strict mode: a
+        saturation there is an error, which the general loop locates at its instruction."""
         from .fixed_network import FixedChain, FixedNetwork
 
-        if not isinstance(slot, FixedNetwork):
+        if not isinstance(slot, FixedNetwork) or self.strict:
             return None
         return FixedChain(self, slot, in_layer, out_layers)
 

@@ -45,8 +45,8 @@ import numpy as np
 
 from .. import fixedpoint as fx
 from ..errors import StabilityError
-from ..kernels.fixed_grid import state_codes, state_grid
-from ..kernels.smallnet import fixed_advance, fixed_input_term
+from ..kernels.fixed_grid import state_codes
+from ..kernels.smallnet import fixed_advance, fixed_input_term, fixed_tick
 from ..template import _grow
 
 # the kernel's stored-g word where g is kept whole: no bits dropped, the int64 range
@@ -55,31 +55,34 @@ _WHOLE = (0, 0, int(np.iinfo(np.int64).min), int(np.iinfo(np.int64).max))
 
 class FixedChain:
     """A control tick's memory and I/O chain on a :class:`FixedNetwork` (see
-    :meth:`cnnum.backends.base.Backend.controller_chain`): values live on the state grid,
-    so IN, a LAM write, OUT are each ``FixedBackend._grid`` (one ``state_grid`` call), a
-    LAM read is a copy, NIN is the slot's ``set_input`` and NOUT reads its outputs."""
+    :meth:`cnnum.backends.base.Backend.controller_chain`), in one compiled call
+    (:func:`cnnum.kernels.smallnet.fixed_tick`): values live on the state grid, so IN, a
+    LAM write and OUT are each ``FixedBackend._grid``, a LAM read is a copy, NIN is the
+    slot's ``set_input`` and NOUT reads its outputs; saturations are counted as those
+    calls count them (a strict chip has no chain: see ``FixedBackend.controller_chain``)."""
 
     def __init__(self, backend, slot, in_layer: int, out_layers):
-        self.slot, self.layer, self.Fs = slot, in_layer, backend.format.Fs
-        self.out_rows = [slot.y[q] for q in out_layers]     # views: the slot's outputs
+        self.slot, self.layer, self.Fs = slot, int(in_layer), backend.format.Fs
+        self.out_layers = np.array(out_layers, np.int64)
         self.shape = slot.shape
-        self._q = np.empty(self.shape[0] * self.shape[1])
+        self._work = np.empty(self.shape[0] * self.shape[1])
+        self._rows = 1 + 2 * len(out_layers)       # the LAM in, then each NOUT's, each OUT's
 
     def tick(self, values, t_write, t_read, times, steps, dt):
-        state_grid(np.ascontiguousarray(values, dtype=float).reshape(-1), self.Fs, self._q)
-        lam_in = np.empty(self.shape)
-        state_grid(self._q, self.Fs, lam_in.reshape(-1))
-        self.slot.set_input(self.layer, lam_in)
-        self.slot.advance(steps, dt)
-        lams, outs = [], []
-        for row in self.out_rows:
-            lam = np.empty(self.shape)
-            state_grid(row, self.Fs, lam.reshape(-1))
-            out = np.empty(row.size)
-            state_grid(lam.reshape(-1), self.Fs, out)
-            lams.append(lam)
-            outs.append(out)
-        return lam_in, lams, outs
+        slot, k = self.slot, len(self.out_layers)
+        lams = np.empty((self._rows, self._work.size))
+        nin, nsat, gsat = fixed_tick(
+            np.ascontiguousarray(values, dtype=float).reshape(-1), self.Fs, self.layer,
+            slot.x, slot.prev, slot.gext, slot.gz, slot.Aq, slot.Bq, slot.src, slot.tables,
+            slot.fills, slot.fmt.Ft, slot.half, slot.fmt.one, slot.lo, slot.hi, slot.g_word,
+            int(steps), self.out_layers, slot.y, self._work, lams)
+        slot.sat.report("constant", int(nin), slot._g_detail)     # set_input's
+        slot.saturations += int(nsat)                               # then advance's
+        slot.sat.report("accumulator", int(nsat), slot._acc_detail)
+        slot.sat.report("constant", int(gsat), slot._g_detail)
+        shape = self.shape
+        return (lams[0].reshape(shape), [lams[1 + i].reshape(shape) for i in range(k)],
+                [lams[1 + k + i] for i in range(k)])
 
 
 class FixedNetwork:

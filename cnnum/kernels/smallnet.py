@@ -35,10 +35,11 @@ import numpy as np
 
 from .analog import IRWIN_HALL_MEAN, IRWIN_HALL_SD, fields16, splitmix64
 from .config import jit, twin
+from .fixed_grid import state_codes, state_grid
 from .padding import copy2d
 
-__all__ = ["euler_advance", "fixed_advance", "fixed_input_term", "fold_input", "gather",
-           "rk4_advance", "small_fsr_run", "tick"]
+__all__ = ["euler_advance", "fixed_advance", "fixed_input_term", "fixed_tick", "fold_input",
+           "gather", "rk4_advance", "small_fsr_run", "tick"]
 
 
 @jit()
@@ -253,6 +254,18 @@ def fixed_input_term(Bq, uq, table, fill, gz, out):
         out[c] = gz[c] + _int_gather(Bq, uq, table, fill, c)
 
 
+@jit(inline="always")
+def _stored(g, gshift, ghalf, glo, ghi):
+    """g as the chip stores a run's constant, and whether it was clamped:
+    clamp((g + ghalf) >> gshift, glo, ghi) << gshift (``fx.store_constant``'s word)."""
+    word = (g + ghalf) >> gshift
+    if word < glo:
+        return glo << gshift, 1
+    if word > ghi:
+        return ghi << gshift, 1
+    return word << gshift, 0
+
+
 @jit()
 def fixed_advance(x, prev, gext, gz, Aq, Bq, src, tables, fills, shift, half, one, lo, hi,
                   gshift, ghalf, glo, ghi, nsteps):
@@ -273,14 +286,10 @@ def fixed_advance(x, prev, gext, gz, Aq, Bq, src, tables, fills, shift, half, on
                 if s < 0:
                     acc = gext[q, c]
                 else:
-                    g = (gz[q, c] + _int_gather(Bq[q], prev[s], table, fill, c) + ghalf) >> gshift
-                    if g < glo:
-                        g = glo
-                        gsat += 1
-                    elif g > ghi:
-                        g = ghi
-                        gsat += 1
-                    acc = g << gshift
+                    acc, clamped = _stored(gz[q, c] + _int_gather(Bq[q], prev[s], table,
+                                                                 fill, c),
+                                           gshift, ghalf, glo, ghi)
+                    gsat += clamped
                 acc += _int_gather(Aq[q], prev[q], table, fill, c)
                 if acc < lo:
                     acc = lo
@@ -291,3 +300,43 @@ def fixed_advance(x, prev, gext, gz, Aq, Bq, src, tables, fills, shift, half, on
                 v = (acc + half) >> shift
                 x[q, c] = -one if v < -one else (one if v > one else v)
     return nsat, gsat
+
+
+@jit()
+def fixed_tick(values, frac_bits, layer, x, prev, gext, gz, Aq, Bq, src, tables, fills,
+               shift, half, one, lo, hi, gword, nsteps, out_layers, y, work, lams):
+    """A controller program's control tick on the fixed-point chip's network slot in one
+    call, the calls the machine's handlers make in their order, on the state grid: IN
+    (``values`` through the converter, ``lams[0]``, a LAM write of it: each
+    ``state_grid``), NIN (its codes, ``state_codes``, into layer ``layer``'s input term,
+    ``fixed_input_term``, stored as a run's constant: ``gword`` = (shift, half, lo, hi)
+    of :func:`fixed_advance`), NRUN (``fixed_advance``; ``y`` = x / one), then per driven
+    layer k of ``out_layers`` NOUT (``lams[1 + k]`` = the grid of its outputs) and OUT
+    (``lams[1 + k + K]`` = the grid of that LAM). ``work``: (cells,) float scratch.
+    Returns (stored-g saturations of the input, accumulator saturations, stored-g
+    saturations of the run): counted, never errors (a strict chip runs the general
+    path, whose error names the instruction)."""
+    gshift, ghalf, glo, ghi = gword
+    state_grid(values, frac_bits, work)
+    lam_in = lams[0]
+    state_grid(work, frac_bits, lam_in)
+    codes = np.empty(lam_in.size, np.int64)
+    state_codes(lam_in, frac_bits, codes)
+    g = gext[layer]
+    fixed_input_term(Bq[layer], codes, tables[layer], fills[layer], gz[layer], g)
+    nin = 0
+    for c in range(g.size):
+        g[c], clamped = _stored(g[c], gshift, ghalf, glo, ghi)
+        nin += clamped
+    nsat, gsat = fixed_advance(x, prev, gext, gz, Aq, Bq, src, tables, fills, shift, half,
+                               one, lo, hi, gshift, ghalf, glo, ghi, nsteps)
+    n_layers, n_cells = x.shape
+    scale = float(one)
+    for q in range(n_layers):
+        for c in range(n_cells):
+            y[q, c] = x[q, c] / scale
+    k_out = out_layers.size
+    for k in range(k_out):
+        state_grid(y[out_layers[k]], frac_bits, lams[1 + k])
+        state_grid(lams[1 + k], frac_bits, lams[1 + k + k_out])
+    return nin, nsat, gsat

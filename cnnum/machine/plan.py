@@ -17,11 +17,12 @@ machine stands after a YIELD and runs it as one call: the chip time each instruc
 charges is worked out once (the same table formulas, the same increments added in the
 same order), and the chip's converters, LAM writes and reads, the network's input, run
 and outputs go through the backend's :meth:`~cnnum.backends.base.Backend.controller_chain`
-(analog v4: one compiled call of the kernels the general handlers call; fixed point: the
-same calls without their per-call set-up), on the same values. A chip that
-offers no chain, a tracer or profiler, a chip-time budget, or any other loop: no plan, the
-general dispatch loop runs. The results are the general path's bit for bit: states, LAMs,
-outputs, chip time, counters (tests/test_machine_plan.py runs both side by side).
+(analog v4 and fixed point: one compiled call of the kernels the general handlers call),
+on the same values. A chip that offers no chain (a fixed-point chip in strict mode, whose
+saturation error names its instruction), a tracer or profiler, a chip-time budget, or any
+other loop: no plan, the general dispatch loop runs. The results are the general path's
+bit for bit: states, LAMs, outputs, chip time, counters, saturation counts
+(tests/test_machine_plan.py runs both side by side).
 """
 
 from __future__ import annotations

@@ -116,7 +116,8 @@ MUTANTS = [
            ("tests/test_backend_fixed.py", "tests/test_export_verilog.py"),
            "castle12 v3's stored g word ignores the rounding setting"),
     Mutant("stored-g-every-step-skipped", "cnnum/kernels/smallnet.py",
-           "acc = g << gshift", "acc = gz[q, c] + _int_gather(Bq[q], prev[s], table, fill, c)",
+           "                                           gshift, ghalf, glo, ghi)\n",
+           "                                           0, 0, -(1 << 62), 1 << 62)\n",
            ("tests/test_kernels_smallnet.py", "tests/test_export_verilog.py"),
            "a layer reading a layer keeps its g whole on castle12 v3"),
     # added 2026-12-22
@@ -128,6 +129,11 @@ MUTANTS = [
            "z = mix32(_U32(base ^ cell))", "z = _U32(base ^ cell)",
            ("tests/test_backend_analog.py",),
            "hash32 noise drawn from the counter itself, not its hash"),
+    # added 2026-12-22, evening
+    Mutant("tick-input-g-whole", "cnnum/kernels/smallnet.py",
+           "g[c], clamped = _stored(g[c], gshift, ghalf, glo, ghi)", "clamped = 0",
+           ("tests/test_kernels_smallnet.py", "tests/test_machine_plan.py"),
+           "castle12's fused control tick keeps the input's g whole, not as the stored word"),
 ]
 
 

@@ -17,6 +17,7 @@ Every nonideality is a profile parameter (``analog:`` section) that can be zero:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -373,9 +374,11 @@ class AnalogBackend(ChipMixin, Backend):
 
     def retention(self, written_at: float, now: float) -> float:
         """The fraction of a LAM value written at ``written_at`` kept at chip time ``now``
-        (towards ``lam_droop_to``): exp(-lam_decay_per_s * age), numpy's exp."""
+        (towards ``lam_droop_to``): exp(-lam_decay_per_s * age), the C library's exp
+        (numpy's exp of a float called it too on the x86-64 machines the answers were
+        recorded on; math.exp costs a tenth as much, and a control tick reads three)."""
         age = max(0.0, float(now) - written_at)
-        return float(np.exp(-self.params["lam_decay_per_s"] * age))
+        return math.exp(-self.params["lam_decay_per_s"] * age)
 
     def io_in(self, values) -> np.ndarray:
         return _quantise(values, self.params["dac_bits"])

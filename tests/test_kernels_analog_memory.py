@@ -92,11 +92,12 @@ def test_controller_tick_matches_its_twin(shape):
     keeps = np.array([0.999, 0.98, 0.97])
     key, noise_key = np.uint64(0xABCDEF), np.uint64(77)
     out_layers = np.array([0, 1])
-    x, g, lam_in = x0.copy(), g0.copy(), np.empty(cells)
-    lam_outs, outs, scratch = np.empty((2, cells)), np.empty((2, cells)), np.empty((2, cells))
+    x, g, lams = x0.copy(), g0.copy(), np.empty((3, *shape))
+    outs, scratch = np.empty((2, cells)), np.empty((2, cells))
     nxt = controller_tick(values, 8, 7, 0.01, key, 5, keeps, -1.0, 0, x, g, A, B, z, inv_tau,
                           tables, fills, src, amp, 0.01, 30, noise_key, 11, out_layers,
-                          lam_in, lam_outs, outs, scratch)
+                          lams, outs, scratch)
+    lam_in, lam_outs = lams[0].ravel(), lams[1:].reshape(2, cells)
     want = naive.controller_tick(values, 8, 7, 0.01, key, 5, keeps, -1.0, 0, x0, g0, A, B, z,
                                  inv_tau, shape, kinds, src, amp, 0.01, 30, noise_key, 11,
                                  out_layers)

@@ -188,18 +188,18 @@ def test_fixed_tick_matches_twin(stored):
         values[rng.random(cells) < 0.2] = 0.5 / one          # a tie of the grid's rounding
         x, g = x0.copy(), gext.copy()
         y, work = np.empty((3, cells)), np.empty(cells)
-        lams = np.full((1 + 2 * out_layers.size, cells), np.nan)
+        k = out_layers.size
+        lams, outs = np.full((1 + k, *shape), np.nan), np.full((k, cells), np.nan)
         got = smallnet.fixed_tick(values, frac, layer, x, np.empty_like(x), g, gz, Aq, Bq,
                                   src, tables, fills, shift, 32, one, lo, hi, g_word, 5,
-                                  out_layers, y, work, lams)
+                                  out_layers, y, work, lams, outs)
         want = naive.fixed_tick(values, frac, layer, x0, gext, gz, Aq, Bq, src, shape,
                                 INT_BOUNDARIES, shift, 32, one, lo, hi, g_word, 5, out_layers)
         assert got == want[5]
         assert np.array_equal(x, want[0]) and np.array_equal(g, want[1])
-        k = out_layers.size
         assert lams[0].tobytes() == want[2].tobytes()
-        assert lams[1:1 + k].tobytes() == want[3].tobytes()
-        assert lams[1 + k:].tobytes() == want[4].tobytes()
+        assert lams[1:].tobytes() == want[3].tobytes()
+        assert outs.tobytes() == want[4].tobytes()
         assert np.array_equal(y, x / float(one))
         counts += got
     assert counts[1] > 0

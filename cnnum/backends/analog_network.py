@@ -188,38 +188,37 @@ class ControllerChain:
 
     def __init__(self, backend, slot, in_layer: int, out_layers):
         p = backend.params
-        self.backend, self.slot = backend, slot
-        self.dac, self.adc = int(p["dac_bits"]), int(p["adc_bits"])
-        self.sigma = float(p["lam_write_error"])
-        self.to = float(p["lam_droop_to"])
-        self.key = backend._lam_key
-        self.in_layer = int(in_layer)
-        self.out_layers = np.array(out_layers, np.int64)
-        self.shape = slot.shape
-        n = slot.shape[0] * slot.shape[1]
-        self._scratch = np.empty((2, n))
-        self._keeps = np.empty(1 + len(out_layers))
+        self.backend, self.slot, self.shape, k = backend, slot, slot.shape, len(out_layers)
+        cells = slot.shape[0] * slot.shape[1]
+        self._k, self._lams, self._outs = k, (1 + k, *self.shape), (k, cells)
+        self._keeps = np.empty(1 + k)
+        # The kernel's arguments that stay the same objects tick after tick (the slot's
+        # arrays change in place, never rebound), gathered once: a tick's cost is mostly
+        # per call.
+        self._chip = (int(p["dac_bits"]), int(p["adc_bits"]), float(p["lam_write_error"]),
+                      backend._lam_key)
+        self._net = (float(p["lam_droop_to"]), int(in_layer), slot.x, slot.g0, slot.A,
+                     slot.B, slot.z, slot.inv_tau, slot.tables, slot.fills, slot.src)
+        self._io = (np.array(out_layers, np.int64),)
+        self._scratch = np.empty((2, cells))
 
     def tick(self, values, t_write, t_read, times, steps, dt):
-        slot, k = self.slot, len(self.out_layers)
+        slot, backend, keeps, k = self.slot, self.backend, self._keeps, self._k
         n, h, amp = slot._plans[steps, dt]
+        retention = backend.retention
         t_in = float(t_write)
-        keeps = self._keeps
-        keeps[0] = self.backend.retention(t_in, t_read)
-        for i, (t_w, t_r) in enumerate(times):
-            keeps[1 + i] = self.backend.retention(float(t_w), t_r)
-        cells = self._scratch.shape[1]
-        lam_in, lam_outs, outs = np.empty(cells), np.empty((k, cells)), np.empty((k, cells))
-        write = self.backend.writes
-        self.backend.writes += 1 + k
+        keeps[0] = retention(t_in, t_read)
+        for i, (t_w, t_r) in enumerate(times, 1):
+            keeps[i] = retention(float(t_w), t_r)
+        lams, outs = np.empty(self._lams), np.empty(self._outs)   # the LAMs, OUT's vectors
+        write = backend.writes
+        backend.writes += 1 + k
         slot.step = controller_tick(
-            np.ascontiguousarray(values, dtype=float).reshape(-1), self.dac, self.adc,
-            self.sigma, self.key, write, keeps, self.to, self.in_layer, slot.x, slot.g0,
-            slot.A, slot.B, slot.z, slot.inv_tau, slot.tables, slot.fills, slot.src, amp, h,
-            n, slot.key, slot.step, self.out_layers, lam_in, lam_outs, outs, self._scratch)
-        lams = [StoredLAM(lam_outs[i].reshape(self.shape), float(t_w))
-                for i, (t_w, _) in enumerate(times)]
-        return StoredLAM(lam_in.reshape(self.shape), t_in), lams, list(outs)
+            np.ascontiguousarray(values, dtype=float).reshape(-1), *self._chip, write, keeps,
+            *self._net, amp, h, n, slot.key, slot.step, *self._io, lams, outs, self._scratch)
+        return (StoredLAM(lams[0], t_in),
+                [StoredLAM(lams[1 + i], float(times[i][0])) for i in range(k)],
+                [outs[i] for i in range(k)])
 
 
 def _embed(r: int, R: int) -> np.ndarray:

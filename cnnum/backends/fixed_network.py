@@ -62,27 +62,28 @@ class FixedChain:
     calls count them (a strict chip has no chain: see ``FixedBackend.controller_chain``)."""
 
     def __init__(self, backend, slot, in_layer: int, out_layers):
-        self.slot, self.layer, self.Fs = slot, int(in_layer), backend.format.Fs
-        self.out_layers = np.array(out_layers, np.int64)
-        self.shape = slot.shape
-        self._work = np.empty(self.shape[0] * self.shape[1])
-        self._rows = 1 + 2 * len(out_layers)       # the LAM in, then each NOUT's, each OUT's
+        self.slot, self.shape, k = slot, slot.shape, len(out_layers)
+        cells = self.shape[0] * self.shape[1]
+        self._k, self._lams, self._outs = k, (1 + k, *self.shape), (k, cells)
+        # The kernel's arguments but the values and the step count, gathered once: the
+        # slot's arrays change in place, never rebound, and a tick's cost is mostly per call.
+        self._net = (backend.format.Fs, int(in_layer), slot.x, slot.prev, slot.gext, slot.gz,
+                     slot.Aq, slot.Bq, slot.src, slot.tables, slot.fills, slot.fmt.Ft,
+                     slot.half, slot.fmt.one, slot.lo, slot.hi, slot.g_word)
+        self._io = (np.array(out_layers, np.int64), slot.y, np.empty(cells))
 
     def tick(self, values, t_write, t_read, times, steps, dt):
-        slot, k = self.slot, len(self.out_layers)
-        lams = np.empty((self._rows, self._work.size))
-        nin, nsat, gsat = fixed_tick(
-            np.ascontiguousarray(values, dtype=float).reshape(-1), self.Fs, self.layer,
-            slot.x, slot.prev, slot.gext, slot.gz, slot.Aq, slot.Bq, slot.src, slot.tables,
-            slot.fills, slot.fmt.Ft, slot.half, slot.fmt.one, slot.lo, slot.hi, slot.g_word,
-            int(steps), self.out_layers, slot.y, self._work, lams)
-        slot.sat.report("constant", int(nin), slot._g_detail)     # set_input's
-        slot.saturations += int(nsat)                               # then advance's
-        slot.sat.report("accumulator", int(nsat), slot._acc_detail)
-        slot.sat.report("constant", int(gsat), slot._g_detail)
-        shape = self.shape
-        return (lams[0].reshape(shape), [lams[1 + i].reshape(shape) for i in range(k)],
-                [lams[1 + k + i] for i in range(k)])
+        slot, k = self.slot, self._k
+        lams, outs = np.empty(self._lams), np.empty(self._outs)   # the LAMs, OUT's vectors
+        nin, nsat, gsat = fixed_tick(np.ascontiguousarray(values, dtype=float).reshape(-1),
+                                     *self._net, int(steps), *self._io, lams, outs)
+        if nin or nsat or gsat:            # as set_input, then advance, report them
+            sat = slot.sat
+            sat.report("constant", int(nin), slot._g_detail)
+            slot.saturations += int(nsat)
+            sat.report("accumulator", int(nsat), slot._acc_detail)
+            sat.report("constant", int(gsat), slot._g_detail)
+        return lams[0], [lams[1 + i] for i in range(k)], [outs[i] for i in range(k)]
 
 
 class FixedNetwork:

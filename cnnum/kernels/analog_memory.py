@@ -62,15 +62,18 @@ def recalled(values, keep, to, out):
 @jit()
 def controller_tick(values, dac, adc, sigma, lam_key, write, keeps, to, fold_q, x, g0, A, B,
                     z, inv_tau, tables, fills, src, amp, dt, nsteps, key, step0, out_layers,
-                    lam_in, lam_outs, outs, scratch):
+                    lams, outs, scratch):
     """A controller program's control tick on an analog chip (a continuous-time network
     slot, counter-based LAM writes) in one call, the calls the machine's handlers make in
     their order: IN (``values`` through the DAC, written to ``lam_in`` as write number
     ``write``), NIN (read back decayed by ``keeps[0]``, folded into layer ``fold_q``'s
     drive ``g0``), NRUN (``small_fsr_run``), then per driven layer k of ``out_layers``
-    NOUT (its states clipped, written to ``lam_outs[k]`` as write ``write + 1 + k``) and
+    NOUT (its states clipped, written to ``lams[1 + k]`` as write ``write + 1 + k``) and
     OUT (read back decayed by ``keeps[1 + k]``, through the ADC into ``outs[k]``).
+    ``lams``: (1 + K, ...) of any cell shape, IN's LAM first; ``outs``: (K, cells);
     ``scratch``: (2, cells). Returns the next noise step of the network."""
+    lams = lams.reshape(lams.shape[0], -1)
+    lam_in = lams[0]
     q = scratch[0]
     r = scratch[1]
     quantise(values, dac, q)
@@ -81,7 +84,7 @@ def controller_tick(values, dac, adc, sigma, lam_key, write, keeps, to, fold_q, 
                          step0)
     for k in range(out_layers.size):
         quantise(x[out_layers[k]], 0, q)
-        written(q, sigma, lam_key, write + 1 + k, lam_outs[k])
-        recalled(lam_outs[k], keeps[1 + k], to, r)
+        written(q, sigma, lam_key, write + 1 + k, lams[1 + k])
+        recalled(lams[1 + k], keeps[1 + k], to, r)
         quantise(r, adc, outs[k])
     return step

@@ -304,7 +304,7 @@ def fixed_advance(x, prev, gext, gz, Aq, Bq, src, tables, fills, shift, half, on
 
 @jit()
 def fixed_tick(values, frac_bits, layer, x, prev, gext, gz, Aq, Bq, src, tables, fills,
-               shift, half, one, lo, hi, gword, nsteps, out_layers, y, work, lams):
+               shift, half, one, lo, hi, gword, nsteps, out_layers, y, work, lams, outs):
     """A controller program's control tick on the fixed-point chip's network slot in one
     call, the calls the machine's handlers make in their order, on the state grid: IN
     (``values`` through the converter, ``lams[0]``, a LAM write of it: each
@@ -312,11 +312,13 @@ def fixed_tick(values, frac_bits, layer, x, prev, gext, gz, Aq, Bq, src, tables,
     ``fixed_input_term``, stored as a run's constant: ``gword`` = (shift, half, lo, hi)
     of :func:`fixed_advance`), NRUN (``fixed_advance``; ``y`` = x / one), then per driven
     layer k of ``out_layers`` NOUT (``lams[1 + k]`` = the grid of its outputs) and OUT
-    (``lams[1 + k + K]`` = the grid of that LAM). ``work``: (cells,) float scratch.
+    (``outs[k]`` = the grid of that LAM). ``lams``: (1 + K, ...) of any cell shape,
+    ``outs``: (K, cells); ``work``: (cells,) float scratch.
     Returns (stored-g saturations of the input, accumulator saturations, stored-g
     saturations of the run): counted, never errors (a strict chip runs the general
     path, whose error names the instruction)."""
     gshift, ghalf, glo, ghi = gword
+    lams = lams.reshape(lams.shape[0], -1)
     state_grid(values, frac_bits, work)
     lam_in = lams[0]
     state_grid(work, frac_bits, lam_in)
@@ -335,8 +337,7 @@ def fixed_tick(values, frac_bits, layer, x, prev, gext, gz, Aq, Bq, src, tables,
     for q in range(n_layers):
         for c in range(n_cells):
             y[q, c] = x[q, c] / scale
-    k_out = out_layers.size
-    for k in range(k_out):
+    for k in range(out_layers.size):
         state_grid(y[out_layers[k]], frac_bits, lams[1 + k])
-        state_grid(lams[1 + k], frac_bits, lams[1 + k + k_out])
+        state_grid(lams[1 + k], frac_bits, outs[k])
     return nin, nsat, gsat

@@ -10,7 +10,9 @@ evaluation with the controller in the loop on ``--chip`` (default: the chip the
 controller was evolved for): sensors, the network (ideal: the RK4 fast path; other
 chips: the compiled CNN-UM program on the machine), 12 motor commands per tick.
 Targets: (3) <= 0.6 s on ideal, <= 1.0 s on ace16k, on one core; the controller's share
-(3)/(2) - 1 under 15 %. Also times the tiny-network fast path against cnnum.network.
+under 15 %: (3)/(1) - 1 as the issue measures it, and (3)/(2) - 1, the stricter measure
+(standing still costs the engine more contacts than walking, so (1) > (2)). Also times
+the tiny-network fast path against cnnum.network.
 """
 
 from __future__ import annotations
@@ -126,11 +128,14 @@ def main(argv=None) -> int:
     print(f"replayed targets (same physics, same motor commands, no sensors/CNN): min "
           f"{rp:.3f} s  median {statistics.median(replays):.3f} s")
     med = statistics.median
-    print(f"evaluation over bare physics: {100 * (fl / b - 1):.1f} % (min/min), "
-          f"{100 * (med(fulls) / med(bares) - 1):.1f} % (median/median)")
-    print(f"controller's share (sensors + network + chip) over the replay of the same walk: "
-          f"{100 * (fl / rp - 1):.1f} % (min/min), {100 * (med(fulls) / med(replays) - 1):.1f}"
-          f" % (median/median); target < 15 %")
+    # Standing still costs the engine more contacts than walking, so bare physics is the
+    # lenient reference (the issue's); the same walk replayed is the strict one.
+    print(f"evaluation over bare physics (the issue's measure): {100 * (fl / b - 1):.1f} % "
+          f"(min/min), {100 * (med(fulls) / med(bares) - 1):.1f} % (median/median); "
+          f"target < 15 %")
+    print(f"controller's share (sensors + network + chip) over the replay of the same walk "
+          f"(strict): {100 * (fl / rp - 1):.1f} % (min/min), "
+          f"{100 * (med(fulls) / med(replays) - 1):.1f} % (median/median); target < 15 %")
     if ticks:
         print(f"control tick : fast path {ticks[0] * 1e6:.1f} us, cnnum.network "
               f"{ticks[1] * 1e6:.1f} us")

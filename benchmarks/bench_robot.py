@@ -11,7 +11,7 @@ controller was evolved for): sensors, the network (ideal: the RK4 fast path; oth
 chips: the compiled CNN-UM program on the machine), 12 motor commands per tick.
 Targets: (3) <= 0.6 s on ideal, <= 1.0 s on ace16k, on one core; the controller's share
 under 15 %: (3)/(1) - 1 as the issue measures it, and (3)/(2) - 1, the stricter measure
-(standing still costs the engine more contacts than walking, so (1) > (2)). Also times
+(standing still costs the engine more contacts than walking: (1) > (2) for a walk). Also times
 the tiny-network fast path against cnnum.network.
 """
 

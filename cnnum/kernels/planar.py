@@ -54,6 +54,9 @@ __all__ = ["correlate_into", "correlate_into_serial", "euler_run", "fill_frame",
 # Tiling (see _plan; the plan's other constants are the driver's): at most KMAX steps per
 # parallel launch, this kernel's own tuning (the chip kernels take 32).
 KMAX = 8
+# Whether the 3x3 step without a change measure runs its rows as two halves side by side
+# (_two3); the tests compare it with the one-run step (a copy compiled with SPLIT = False).
+SPLIT = True
 
 
 @intrinsic
@@ -172,6 +175,50 @@ def _row3(xr, gr, y0, y1, y2, yn, A, dt, lo, hi, fsr, rec):
             xr[j] = v
             yn[j + 1] = min(max(v, lo), hi)
     return m
+
+
+@jit()
+def _two3(x0, x1, g0, g1, y0, y1, y2, z0, z1, z2, n0, n1, A, dt, lo, hi, fsr):
+    """Two runs of cells in one loop, 3x3: the first as _row3(x0, g0, y0, y1, y2, n0),
+    the second as _row3(x1, g1, z0, z1, z2, n1), same length, no change measured. Each
+    cell's fmas are in _row3's order; the two independent chains in one loop keep the FMA
+    units busier than one long chain does (measured 1.2x on one thread)."""
+    a00, a01, a02 = A[0, 0], A[0, 1], A[0, 2]
+    a10, a11, a12 = A[1, 0], A[1, 1], A[1, 2]
+    a20, a21, a22 = A[2, 0], A[2, 1], A[2, 2]
+    w = x0.shape[0]
+    if fsr:
+        for j in range(w):
+            xo, xq = x0[j], x1[j]
+            t, u = g0[j] - xo, g1[j] - xq
+            t, u = fma(a00, y0[j], t), fma(a00, z0[j], u)
+            t, u = fma(a01, y0[j + 1], t), fma(a01, z0[j + 1], u)
+            t, u = fma(a02, y0[j + 2], t), fma(a02, z0[j + 2], u)
+            t, u = fma(a10, y1[j], t), fma(a10, z1[j], u)
+            t, u = fma(a11, y1[j + 1], t), fma(a11, z1[j + 1], u)
+            t, u = fma(a12, y1[j + 2], t), fma(a12, z1[j + 2], u)
+            t, u = fma(a20, y2[j], t), fma(a20, z2[j], u)
+            t, u = fma(a21, y2[j + 1], t), fma(a21, z2[j + 1], u)
+            t, u = fma(a22, y2[j + 2], t), fma(a22, z2[j + 2], u)
+            v, vq = min(max(fma(dt, t, xo), lo), hi), min(max(fma(dt, u, xq), lo), hi)
+            x0[j], x1[j] = v, vq
+            n0[j + 1], n1[j + 1] = v, vq
+    else:
+        for j in range(w):
+            xo, xq = x0[j], x1[j]
+            t, u = g0[j] - xo, g1[j] - xq
+            t, u = fma(a00, y0[j], t), fma(a00, z0[j], u)
+            t, u = fma(a01, y0[j + 1], t), fma(a01, z0[j + 1], u)
+            t, u = fma(a02, y0[j + 2], t), fma(a02, z0[j + 2], u)
+            t, u = fma(a10, y1[j], t), fma(a10, z1[j], u)
+            t, u = fma(a11, y1[j + 1], t), fma(a11, z1[j + 1], u)
+            t, u = fma(a12, y1[j + 2], t), fma(a12, z1[j + 2], u)
+            t, u = fma(a20, y2[j], t), fma(a20, z2[j], u)
+            t, u = fma(a21, y2[j + 1], t), fma(a21, z2[j + 1], u)
+            t, u = fma(a22, y2[j + 2], t), fma(a22, z2[j + 2], u)
+            v, vq = fma(dt, t, xo), fma(dt, u, xq)
+            x0[j], x1[j] = v, vq
+            n0[j + 1], n1[j + 1] = min(max(v, lo), hi), min(max(vq, lo), hi)
 
 
 @jit()
@@ -350,7 +397,20 @@ def _step_rows(X, Ya, Yb, p0, p1, shift, h, w, r, own0, own1, rec, step, params,
     m = lo - lo
     if not rec:
         a, b = p0 * wp + c0, (p1 - 1) * wp + c0 + w
-        if r == 1:
+        if r == 1 and SPLIT and p1 - p0 >= 2:
+            # The rows in two halves, each one flat run, stepped side by side (_two3); an
+            # odd last row on its own.
+            nh = (p1 - p0) // 2
+            m = (nh - 1) * wp + w
+            b = a + nh * wp
+            _two3(xs[a:a + m], xs[b:b + m], gs[a + goff:], gs[b + goff:], ys[a - wp - 1:],
+                  ys[a - 1:], ys[a + wp - 1:], ys[b - wp - 1:], ys[b - 1:], ys[b + wp - 1:],
+                  yn[a - 1:], yn[b - 1:], Ad, dt, lo, hi, fsr)
+            if (p1 - p0) % 2:
+                a = (p1 - 1) * wp + c0
+                _row3(xs[a:a + w], gs[a + goff:a + goff + w], ys[a - wp - 1:], ys[a - 1:],
+                      ys[a + wp - 1:], yn[a - 1:], Ad, dt, lo, hi, fsr, rec)
+        elif r == 1:
             _row3(xs[a:b], gs[a + goff:b + goff], ys[a - wp - 1:], ys[a - 1:],
                   ys[a + wp - 1:], yn[a - 1:], Ad, dt, lo, hi, fsr, rec)
         else:

@@ -208,3 +208,31 @@ def test_correlate_into_matches_twin(kernel, twin, add):
         want = twin(out, pad, K, r, add)
         kernel(out, pad, K, r, add)
         np.testing.assert_allclose(out, want, **TOL[dtype])
+
+
+def test_split_step_equals_the_one_run_step():
+    """A 3x3 step without a change measure runs its rows as two halves side by side
+    (planar._two3): the same bits as the one flat run (``split=False``), on random cases
+    with odd and even row counts, bands and halos, both models, both dtypes, every
+    boundary, with and without a stop rule."""
+    rng = np.random.default_rng(2026)
+    heights = [2, 3, 4, 5, 7, 8, 16, 17, 33]
+    for case in range(60):
+        dtype = (np.float32, np.float64)[case % 2]
+        fsr = bool(case // 2 % 2)
+        kind = sorted(KINDS)[case % 3]
+        h, w = heights[case % len(heights)], int(rng.integers(1, 30))
+        A, x0, g, value = _case(rng, (h, w), 1, dtype, kind)
+        A[1, 1] = dtype(rng.uniform(1.0, 2.5))       # settles: the stop rule has a stop
+        n = int(rng.integers(1, 40))
+        nb = int(rng.integers(0, min(h, 6) + 1))
+        plan = None if case % 7 == 0 else _forced(nb, int(rng.integers(1, 9)))(h, n)
+        tol = 0.0 if case % 4 else float(rng.uniform(0.01, 0.3))
+        runs = []
+        for split in (True, False):
+            x = x0.copy()
+            runs.append((x, *planar.euler_run(x, g, A, 0.1, n, fsr, KINDS[kind], value, tol,
+                                              plan=plan, split=split)))
+        (a, *got), (b, *want) = runs
+        assert np.array_equal(a, b), (case, h, w, plan)
+        assert got == want, case

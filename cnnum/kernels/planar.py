@@ -55,7 +55,8 @@ __all__ = ["correlate_into", "correlate_into_serial", "euler_run", "fill_frame",
 # parallel launch, this kernel's own tuning (the chip kernels take 32).
 KMAX = 8
 # Whether the 3x3 step without a change measure runs its rows as two halves side by side
-# (_two3); the tests compare it with the one-run step (a copy compiled with SPLIT = False).
+# (_two3); IDEAL_ONE_RUN, the copy with SPLIT = False, is the one-run step the tests
+# compare it with (euler_run's ``split``).
 SPLIT = True
 
 
@@ -489,6 +490,11 @@ IDEAL = banding.driver("ideal", _load_row, _step_rows, _store_row, _local_rows)
 # first run of 3x3 templates never pays for it (issue 12).
 _step_rows5 = jit()(twin(_step_rows.py_func, "r5", _row_any=_row5))
 IDEAL5 = banding.driver("ideal_r5", _load_row, _step_rows5, _store_row, _local_rows)
+# The 3x3 step as one flat run (SPLIT = False): what the split step must equal, bit for
+# bit (tests; compiled only where used).
+_step_rows_one_run = jit()(twin(_step_rows.py_func, "one_run", SPLIT=False))
+IDEAL_ONE_RUN = banding.driver("ideal_one_run", _load_row, _step_rows_one_run, _store_row,
+                               _local_rows)
 _launch, _launch_serial = IDEAL.launch, IDEAL.launch_serial
 
 _free_threads = free_threads  # the benchmark's --no-guard replaces this
@@ -513,7 +519,7 @@ def _layout(w, r, itemsize):
     return c0, -(-(c0 + w + r) // vl) * vl
 
 
-def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0, plan=None):
+def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0, plan=None, split=True):
     """Run up to ``nsteps`` forward-Euler steps in place on the state ``x`` (H, W).
 
     ``g`` = B (*) u + z (constant during the run), ``A`` the (2r+1)^2 feedback template,
@@ -526,6 +532,9 @@ def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0, plan=None):
     plan (see :func:`_plan`; tests use it to reach every tiling). ``bands`` are row
     boundaries from 0 to H; ``whole`` (one band covering the array, no halo) needs
     ``bands == [0, H]``. The result does not depend on the plan.
+
+    ``split=False``: a 3x3 template's steps as one flat run of rows, not two halves side
+    by side (the same bits, slower; tests compare the two).
     """
     if x.ndim != 2 or not x.flags.c_contiguous or x.dtype not in (np.float32, np.float64):
         raise ValueError("euler_run: x must be a C-contiguous 2-D float32 or float64 array")
@@ -545,7 +554,8 @@ def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0, plan=None):
     Gp = banding.laid_out(np.asarray(g), hh, kind, c0, wp, ft)
     scratch = banding.buffers(h, w, r, plan, ft, wp=wp, state=True, flat_acc=True, local=True)
     params = (Gp, hh, c0, Ad, dt, ft(-1), ft(1), bool(fsr))
-    done, _, last = banding.banded_run(IDEAL5 if r == 2 else IDEAL, x, params, r, int(kind),
-                                       ft(value), plan, int(nsteps), float(tol), scratch,
-                                       unit=float(dt), report=True, c0=c0)
+    user = IDEAL5 if r == 2 else IDEAL if split else IDEAL_ONE_RUN
+    done, _, last = banding.banded_run(user, x, params, r, int(kind), ft(value), plan,
+                                       int(nsteps), float(tol), scratch, unit=float(dt),
+                                       report=True, c0=c0)
     return int(done), float(last)

@@ -210,29 +210,31 @@ def test_correlate_into_matches_twin(kernel, twin, add):
         np.testing.assert_allclose(out, want, **TOL[dtype])
 
 
-def test_split_step_equals_the_one_run_step():
-    """A 3x3 step without a change measure runs its rows as two halves side by side
-    (planar._two3): the same bits as the one flat run (``split=False``), on random cases
-    with odd and even row counts, bands and halos, both models, both dtypes, every
-    boundary, with and without a stop rule."""
-    rng = np.random.default_rng(2026)
+@pytest.mark.parametrize("r", [1, 2])
+def test_fast_steps_equal_the_plain_loops(r):
+    """The fast steps (3x3: the rows as two halves side by side, planar._two3; 5x5: three
+    passes over blocks, planar._row5) give the same bits as the plain loops
+    (``fast=False``: one flat run of rows; one coefficient at a time), on random cases with
+    odd and even row counts, bands and halos, both models, both dtypes, every boundary,
+    with and without a stop rule."""
+    rng = np.random.default_rng([2026, r])
     heights = [2, 3, 4, 5, 7, 8, 16, 17, 33]
-    for case in range(60):
+    for case in range(60 if r == 1 else 30):
         dtype = (np.float32, np.float64)[case % 2]
         fsr = bool(case // 2 % 2)
         kind = sorted(KINDS)[case % 3]
-        h, w = heights[case % len(heights)], int(rng.integers(1, 30))
-        A, x0, g, value = _case(rng, (h, w), 1, dtype, kind)
-        A[1, 1] = dtype(rng.uniform(1.0, 2.5))       # settles: the stop rule has a stop
+        h, w = heights[case % len(heights)], int(rng.integers(1, 30 if r == 1 else 1100))
+        A, x0, g, value = _case(rng, (h, w), r, dtype, kind)
+        A[r, r] = dtype(rng.uniform(1.0, 2.5))       # settles: the stop rule has a stop
         n = int(rng.integers(1, 40))
         nb = int(rng.integers(0, min(h, 6) + 1))
         plan = None if case % 7 == 0 else _forced(nb, int(rng.integers(1, 9)))(h, n)
         tol = 0.0 if case % 4 else float(rng.uniform(0.01, 0.3))
         runs = []
-        for split in (True, False):
+        for fast in (True, False):
             x = x0.copy()
             runs.append((x, *planar.euler_run(x, g, A, 0.1, n, fsr, KINDS[kind], value, tol,
-                                              plan=plan, split=split)))
+                                              plan=plan, fast=fast)))
         (a, *got), (b, *want) = runs
         assert np.array_equal(a, b), (case, h, w, plan)
         assert got == want, case

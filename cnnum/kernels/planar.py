@@ -19,10 +19,16 @@ Why it is fast:
   which stay in the core's cache; small arrays run as one band on one thread with no halo
   at all. This module gives the driver its arithmetic (the row loading, the step, the
   write-back, the r = 0 schedule; ``banding.driver``) and its tuning (see :func:`_plan`).
-- One long vectorised loop per step: the band buffers are padded rows used as one flat
-  array, interior rows aligned to 32 bytes; the 3x3 case is fully unrolled (9 fmas per
-  cell), clipping is min/max, and the FSR/CY and with/without-max-change choices are made
-  outside the loop.
+- Long vectorised loops: the band buffers are padded rows used as one flat array,
+  interior rows aligned to 32 bytes; the 3x3 case is fully unrolled (9 fmas per cell) and
+  steps the band's rows as two halves side by side, each one flat run, so that one loop
+  carries two independent fma chains (1.3x on one thread than one run: a cell's chain of
+  10 dependent fmas is long); the 5x5 case runs three passes over blocks of cells (rows
+  0-1, rows 2-3, row 4 and the step: 10 coefficients live at a time, 1.8x than one pass).
+  Each cell's fmas stay one chain in the same order (partial sums stored in the array's
+  dtype), so the results are those of the plain loops bit for bit (``euler_run(...,
+  fast=False)``, tests). Clipping is min/max, and the FSR/CY and with/without-max-change
+  choices are made outside the loop.
 - The max |dx/dt| reduction is computed only where it is needed: every step when a stop
   tolerance is given, otherwise only on the run's last step (for the report).
 - A template whose A is zero off the centre (EDGE, THRESHOLD, ...) couples no cells: each
@@ -56,8 +62,10 @@ __all__ = ["correlate_into", "correlate_into_serial", "euler_run", "fill_frame",
 KMAX = 8
 # Whether the 3x3 step without a change measure runs its rows as two halves side by side
 # (_two3); IDEAL_ONE_RUN, the copy with SPLIT = False, is the one-run step the tests
-# compare it with (euler_run's ``split``).
+# compare it with (euler_run's ``fast``).
 SPLIT = True
+# Cells per block of the 5x5 step's passes (the partial sums stay in L1).
+FIVE_BLOCK = 1024
 
 
 @intrinsic
@@ -259,44 +267,41 @@ def _row_any(xr, gr, ys, base, wp, yn, Ad, r, dt, lo, hi, fsr, rec, acc):
 
 
 @jit(inline="always")
-def _drive5(t, a, y0, y1, y2, y3, y4, j):
-    """t + the 25 taps of a 5x5 template at cell j, in _row_any's order (a: the 25
-    coefficients row by row; inlined, so each of _row5's loops vectorises)."""
-    t = fma(a[0], y0[j], t)
-    t = fma(a[1], y0[j + 1], t)
-    t = fma(a[2], y0[j + 2], t)
-    t = fma(a[3], y0[j + 3], t)
-    t = fma(a[4], y0[j + 4], t)
-    t = fma(a[5], y1[j], t)
-    t = fma(a[6], y1[j + 1], t)
-    t = fma(a[7], y1[j + 2], t)
-    t = fma(a[8], y1[j + 3], t)
-    t = fma(a[9], y1[j + 4], t)
-    t = fma(a[10], y2[j], t)
-    t = fma(a[11], y2[j + 1], t)
-    t = fma(a[12], y2[j + 2], t)
-    t = fma(a[13], y2[j + 3], t)
-    t = fma(a[14], y2[j + 4], t)
-    t = fma(a[15], y3[j], t)
-    t = fma(a[16], y3[j + 1], t)
-    t = fma(a[17], y3[j + 2], t)
-    t = fma(a[18], y3[j + 3], t)
-    t = fma(a[19], y3[j + 4], t)
-    t = fma(a[20], y4[j], t)
-    t = fma(a[21], y4[j + 1], t)
-    t = fma(a[22], y4[j + 2], t)
-    t = fma(a[23], y4[j + 3], t)
-    t = fma(a[24], y4[j + 4], t)
-    return t
+def _taps5x2(t, ya, yb, c, j):
+    """t + the 10 taps of two template rows (coefficients c) at cell j."""
+    t = fma(c[0], ya[j], t)
+    t = fma(c[1], ya[j + 1], t)
+    t = fma(c[2], ya[j + 2], t)
+    t = fma(c[3], ya[j + 3], t)
+    t = fma(c[4], ya[j + 4], t)
+    t = fma(c[5], yb[j], t)
+    t = fma(c[6], yb[j + 1], t)
+    t = fma(c[7], yb[j + 2], t)
+    t = fma(c[8], yb[j + 3], t)
+    return fma(c[9], yb[j + 4], t)
+
+
+@jit(inline="always")
+def _last5(t, c, y4, j):
+    """t + the 5 taps of template row 4 (coefficients c) at cell j."""
+    t = fma(c[0], y4[j], t)
+    t = fma(c[1], y4[j + 1], t)
+    t = fma(c[2], y4[j + 2], t)
+    t = fma(c[3], y4[j + 3], t)
+    return fma(c[4], y4[j + 4], t)
 
 
 @jit()
 def _row5(xr, gr, ys, base, wp, yn, Ad, r, dt, lo, hi, fsr, rec, acc):
     """5x5 template, fully unrolled (the signature of :func:`_row_any`, which it replaces
-    for r = 2 in its own driver copy, IDEAL5): one pass over the row instead of one per
-    coefficient, one loop per (fsr, rec) as _row3 (a branch inside the loop keeps it from
-    vectorising). A zero coefficient adds an exact zero, so the sums equal _row_any's
-    (which skips it) but for the sign of a zero."""
+    for r = 2 in its own driver copy, IDEAL5), in three passes over blocks of up to
+    FIVE_BLOCK cells: the taps of template rows 0-1 into acc, rows 2-3 added, row 4 and
+    the step (one loop per (fsr, rec) as _row3: a branch inside the loop keeps it from
+    vectorising). Each pass keeps its 10 coefficients in registers: one pass with all 25
+    left too few vector registers (measured 1.8x slower). The partial sums
+    are stored in the run's dtype, so each cell's fmas are one chain in _row_any's order
+    (a zero coefficient adds an exact zero: the sums equal _row_any's, which skips it,
+    but for the sign of a zero)."""
     y0, y1, y2 = ys[base - 2 * wp - 2:], ys[base - wp - 2:], ys[base - 2:]
     y3, y4 = ys[base + wp - 2:], ys[base + 2 * wp - 2:]
     a = (Ad[0, 0], Ad[0, 1], Ad[0, 2], Ad[0, 3], Ad[0, 4],
@@ -306,36 +311,41 @@ def _row5(xr, gr, ys, base, wp, yn, Ad, r, dt, lo, hi, fsr, rec, acc):
          Ad[4, 0], Ad[4, 1], Ad[4, 2], Ad[4, 3], Ad[4, 4])
     m = lo - lo
     w = xr.shape[0]
-    if fsr and rec:
-        for j in range(w):
-            xo = xr[j]
-            t = _drive5(gr[j] - xo, a, y0, y1, y2, y3, y4, j)
-            v = min(max(fma(dt, t, xo), lo), hi)
-            xr[j] = v
-            yn[j] = v
-            m = max(m, abs(v - xo))
-    elif fsr:
-        for j in range(w):
-            xo = xr[j]
-            t = _drive5(gr[j] - xo, a, y0, y1, y2, y3, y4, j)
-            v = min(max(fma(dt, t, xo), lo), hi)
-            xr[j] = v
-            yn[j] = v
-    elif rec:
-        for j in range(w):
-            xo = xr[j]
-            t = _drive5(gr[j] - xo, a, y0, y1, y2, y3, y4, j)
-            v = fma(dt, t, xo)
-            xr[j] = v
-            yn[j] = min(max(v, lo), hi)
-            m = max(m, abs(v - xo))
-    else:
-        for j in range(w):
-            xo = xr[j]
-            t = _drive5(gr[j] - xo, a, y0, y1, y2, y3, y4, j)
-            v = fma(dt, t, xo)
-            xr[j] = v
-            yn[j] = min(max(v, lo), hi)
+    block = min(FIVE_BLOCK, acc.shape[0])
+    t = acc[:block]
+    c01, c23, c4 = a[0:10], a[10:20], a[20:25]
+    for j0 in range(0, w, block):
+        n = min(block, w - j0)
+        xb, gb, nb = xr[j0:j0 + n], gr[j0:], yn[j0:]
+        u0, u1, u2, u3, u4 = y0[j0:], y1[j0:], y2[j0:], y3[j0:], y4[j0:]
+        for j in range(n):
+            t[j] = _taps5x2(gb[j] - xb[j], u0, u1, c01, j)
+        for j in range(n):
+            t[j] = _taps5x2(t[j], u2, u3, c23, j)
+        if fsr and rec:
+            for j in range(n):
+                xo = xb[j]
+                v = min(max(fma(dt, _last5(t[j], c4, u4, j), xo), lo), hi)
+                xb[j] = v
+                nb[j] = v
+                m = max(m, abs(v - xo))
+        elif fsr:
+            for j in range(n):
+                v = min(max(fma(dt, _last5(t[j], c4, u4, j), xb[j]), lo), hi)
+                xb[j] = v
+                nb[j] = v
+        elif rec:
+            for j in range(n):
+                xo = xb[j]
+                v = fma(dt, _last5(t[j], c4, u4, j), xo)
+                xb[j] = v
+                nb[j] = min(max(v, lo), hi)
+                m = max(m, abs(v - xo))
+        else:
+            for j in range(n):
+                v = fma(dt, _last5(t[j], c4, u4, j), xb[j])
+                xb[j] = v
+                nb[j] = min(max(v, lo), hi)
     return m
 
 
@@ -490,8 +500,8 @@ IDEAL = banding.driver("ideal", _load_row, _step_rows, _store_row, _local_rows)
 # first run of 3x3 templates never pays for it (issue 12).
 _step_rows5 = jit()(twin(_step_rows.py_func, "r5", _row_any=_row5))
 IDEAL5 = banding.driver("ideal_r5", _load_row, _step_rows5, _store_row, _local_rows)
-# The 3x3 step as one flat run (SPLIT = False): what the split step must equal, bit for
-# bit (tests; compiled only where used).
+# The plain loops (euler_run's ``fast=False``; tests, compiled only where used): the 3x3
+# step as one flat run (SPLIT = False), r = 2 by _row_any.
 _step_rows_one_run = jit()(twin(_step_rows.py_func, "one_run", SPLIT=False))
 IDEAL_ONE_RUN = banding.driver("ideal_one_run", _load_row, _step_rows_one_run, _store_row,
                                _local_rows)
@@ -519,7 +529,7 @@ def _layout(w, r, itemsize):
     return c0, -(-(c0 + w + r) // vl) * vl
 
 
-def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0, plan=None, split=True):
+def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0, plan=None, fast=True):
     """Run up to ``nsteps`` forward-Euler steps in place on the state ``x`` (H, W).
 
     ``g`` = B (*) u + z (constant during the run), ``A`` the (2r+1)^2 feedback template,
@@ -533,8 +543,9 @@ def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0, plan=None, split=T
     boundaries from 0 to H; ``whole`` (one band covering the array, no halo) needs
     ``bands == [0, H]``. The result does not depend on the plan.
 
-    ``split=False``: a 3x3 template's steps as one flat run of rows, not two halves side
-    by side (the same bits, slower; tests compare the two).
+    ``fast=False``: the plain loops that the fast ones must equal bit for bit (tests): a 3x3
+    template's steps as one flat run of rows, not two halves side by side; a 5x5 one
+    coefficient at a time (:func:`_row_any`, not :func:`_row5`).
     """
     if x.ndim != 2 or not x.flags.c_contiguous or x.dtype not in (np.float32, np.float64):
         raise ValueError("euler_run: x must be a C-contiguous 2-D float32 or float64 array")
@@ -554,7 +565,7 @@ def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0, plan=None, split=T
     Gp = banding.laid_out(np.asarray(g), hh, kind, c0, wp, ft)
     scratch = banding.buffers(h, w, r, plan, ft, wp=wp, state=True, flat_acc=True, local=True)
     params = (Gp, hh, c0, Ad, dt, ft(-1), ft(1), bool(fsr))
-    user = IDEAL5 if r == 2 else IDEAL if split else IDEAL_ONE_RUN
+    user = (IDEAL5 if r == 2 else IDEAL) if fast else IDEAL_ONE_RUN
     done, _, last = banding.banded_run(user, x, params, r, int(kind), ft(value), plan,
                                        int(nsteps), float(tol), scratch, unit=float(dt),
                                        report=True, c0=c0)

@@ -22,9 +22,10 @@ Why it is fast:
 - Long vectorised loops: the band buffers are padded rows used as one flat array,
   interior rows aligned to 32 bytes; the 3x3 case is fully unrolled (9 fmas per cell) and
   steps the band's rows as two halves side by side, each one flat run, so that one loop
-  carries two independent fma chains (1.3x on one thread than one run: a cell's chain of
-  10 dependent fmas is long); the 5x5 case runs three passes over blocks of cells (rows
-  0-1, rows 2-3, row 4 and the step: 10 coefficients live at a time, 1.8x than one pass).
+  carries two independent fma chains (a cell's chain of 10 dependent fmas is long:
+  measured 1.2-1.3x faster than one run on one thread); the 5x5 case runs three passes
+  over blocks of cells (rows 0-1, rows 2-3, row 4 and the step: 10 coefficients live at
+  a time; 1.8x faster than one pass).
   Each cell's fmas stay one chain in the same order (partial sums stored in the array's
   dtype), so the results are those of the plain loops bit for bit (``euler_run(...,
   fast=False)``, tests). Clipping is min/max, and the FSR/CY and with/without-max-change

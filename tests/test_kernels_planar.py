@@ -212,9 +212,10 @@ def test_correlate_into_matches_twin(kernel, twin, add):
 
 @pytest.mark.parametrize("r", [1, 2])
 def test_fast_steps_equal_the_plain_loops(r):
-    """The fast steps (3x3: the rows as two halves side by side, planar._two3; 5x5: three
-    passes over blocks, planar._row5) give the same bits as the plain loops
-    (``fast=False``: one flat run of rows; one coefficient at a time), on random cases with
+    """The fast steps (3x3: the rows as two halves side by side, planar._two3, a row's
+    changes reduced after its loop; 5x5: three passes over blocks, planar._row5) give the
+    same bits as the plain loops (``fast=False``: one flat run of rows, the changes reduced
+    in the loop; one coefficient at a time), on random cases with
     odd and even row counts, bands and halos, both models, both dtypes, every boundary,
     with and without a stop rule."""
     rng = np.random.default_rng([2026, r])

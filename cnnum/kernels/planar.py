@@ -31,7 +31,9 @@ Why it is fast:
   fast=False)``, tests). Clipping is min/max, and the FSR/CY and with/without-max-change
   choices are made outside the loop.
 - The max |dx/dt| reduction is computed only where it is needed: every step when a stop
-  tolerance is given, otherwise only on the run's last step (for the report).
+  tolerance is given, otherwise only on the run's last step (for the report); a 3x3
+  row's changes are stored and reduced after the row's loop, in the same order (a float
+  max inside the loop kept it from vectorising: measured 2-3x slower with a tolerance).
 - A template whose A is zero off the centre (EDGE, THRESHOLD, ...) couples no cells: each
   row is advanced through all its steps while it sits in L1. A 5x5 A whose outer ring is
   zero runs as 3x3.
@@ -65,6 +67,8 @@ KMAX = 8
 # (_two3); IDEAL_ONE_RUN, the copy with SPLIT = False, is the one-run step the tests
 # compare it with (euler_run's ``fast``).
 SPLIT = True
+# Whether _row3 reduces a row's changes after its loop (IDEAL_ONE_RUN's copy: inside it).
+APART = True
 # Cells per block of the 5x5 step's passes (the partial sums stay in L1).
 FIVE_BLOCK = 1024
 
@@ -111,8 +115,10 @@ correlate_into_serial = jit()(twin(_correlate_into, "serial"))
 
 
 @jit()
-def _row3(xr, gr, y0, y1, y2, yn, A, dt, lo, hi, fsr, rec):
-    """3x3 template, fully unrolled: 9 fmas for the drive, one for the step."""
+def _row3(xr, gr, y0, y1, y2, yn, A, dt, lo, hi, fsr, rec, acc):
+    """3x3 template, fully unrolled: 9 fmas for the drive, one for the step. With ``rec``
+    (and APART) the changes go into the scratch ``acc`` and are reduced after the loop:
+    a float max inside the loop keeps it from vectorising (no fastmath)."""
     a00, a01, a02 = A[0, 0], A[0, 1], A[0, 2]
     a10, a11, a12 = A[1, 0], A[1, 1], A[1, 2]
     a20, a21, a22 = A[2, 0], A[2, 1], A[2, 2]
@@ -134,7 +140,10 @@ def _row3(xr, gr, y0, y1, y2, yn, A, dt, lo, hi, fsr, rec):
             v = min(max(fma(dt, t, xo), lo), hi)
             xr[j] = v
             yn[j + 1] = v
-            m = max(m, abs(v - xo))
+            if APART:
+                acc[j] = abs(v - xo)
+            else:
+                m = max(m, abs(v - xo))
     elif fsr:
         for j in range(w):
             xo = xr[j]
@@ -167,7 +176,10 @@ def _row3(xr, gr, y0, y1, y2, yn, A, dt, lo, hi, fsr, rec):
             v = fma(dt, t, xo)
             xr[j] = v
             yn[j + 1] = min(max(v, lo), hi)
-            m = max(m, abs(v - xo))
+            if APART:
+                acc[j] = abs(v - xo)
+            else:
+                m = max(m, abs(v - xo))
     else:
         for j in range(w):
             xo = xr[j]
@@ -184,6 +196,9 @@ def _row3(xr, gr, y0, y1, y2, yn, A, dt, lo, hi, fsr, rec):
             v = fma(dt, t, xo)
             xr[j] = v
             yn[j + 1] = min(max(v, lo), hi)
+    if rec and APART:
+        for j in range(w):      # the same maxima in the same order
+            m = max(m, acc[j])
     return m
 
 
@@ -421,10 +436,10 @@ def _step_rows(X, Ya, Yb, p0, p1, shift, h, w, r, own0, own1, rec, step, params,
             if (p1 - p0) % 2:
                 a = (p1 - 1) * wp + c0
                 _row3(xs[a:a + w], gs[a + goff:a + goff + w], ys[a - wp - 1:], ys[a - 1:],
-                      ys[a + wp - 1:], yn[a - 1:], Ad, dt, lo, hi, fsr, rec)
+                      ys[a + wp - 1:], yn[a - 1:], Ad, dt, lo, hi, fsr, rec, acc)
         elif r == 1:
             _row3(xs[a:b], gs[a + goff:b + goff], ys[a - wp - 1:], ys[a - 1:],
-                  ys[a + wp - 1:], yn[a - 1:], Ad, dt, lo, hi, fsr, rec)
+                  ys[a + wp - 1:], yn[a - 1:], Ad, dt, lo, hi, fsr, rec, acc)
         else:
             _row_any(xs[a:b], gs[a + goff:b + goff], ys, a, wp, yn[a:], Ad, r, dt, lo, hi,
                      fsr, rec, acc)
@@ -435,7 +450,7 @@ def _step_rows(X, Ya, Yb, p0, p1, shift, h, w, r, own0, own1, rec, step, params,
         own = own0 <= p < own1
         if r == 1:
             d = _row3(xs[a:a + w], gs[a + goff:a + goff + w], ys[a - wp - 1:], ys[a - 1:],
-                      ys[a + wp - 1:], yn[a - 1:], Ad, dt, lo, hi, fsr, own)
+                      ys[a + wp - 1:], yn[a - 1:], Ad, dt, lo, hi, fsr, own, acc)
         else:
             d = _row_any(xs[a:a + w], gs[a + goff:a + goff + w], ys, a, wp, yn[a:], Ad, r,
                          dt, lo, hi, fsr, own, acc)
@@ -502,8 +517,11 @@ IDEAL = banding.driver("ideal", _load_row, _step_rows, _store_row, _local_rows)
 _step_rows5 = jit()(twin(_step_rows.py_func, "r5", _row_any=_row5))
 IDEAL5 = banding.driver("ideal_r5", _load_row, _step_rows5, _store_row, _local_rows)
 # The plain loops (euler_run's ``fast=False``; tests, compiled only where used): the 3x3
-# step as one flat run (SPLIT = False), r = 2 by _row_any.
-_step_rows_one_run = jit()(twin(_step_rows.py_func, "one_run", SPLIT=False))
+# step as one flat run (SPLIT = False) and its change reduced inside the row's loop
+# (APART = False), r = 2 by _row_any.
+_row3_in_loop = jit()(twin(_row3.py_func, "in_loop", APART=False))
+_step_rows_one_run = jit()(twin(_step_rows.py_func, "one_run", SPLIT=False,
+                                _row3=_row3_in_loop))
 IDEAL_ONE_RUN = banding.driver("ideal_one_run", _load_row, _step_rows_one_run, _store_row,
                                _local_rows)
 _launch, _launch_serial = IDEAL.launch, IDEAL.launch_serial
@@ -545,8 +563,9 @@ def euler_run(x, g, A, dt, nsteps, fsr, kind, value, tol=0.0, plan=None, fast=Tr
     ``bands == [0, H]``. The result does not depend on the plan.
 
     ``fast=False``: the plain loops that the fast ones must equal bit for bit (tests): a 3x3
-    template's steps as one flat run of rows, not two halves side by side; a 5x5 one
-    coefficient at a time (:func:`_row_any`, not :func:`_row5`).
+    template's steps as one flat run of rows, not two halves side by side, its changes
+    reduced inside the row's loop; a 5x5 one coefficient at a time (:func:`_row_any`, not
+    :func:`_row5`).
     """
     if x.ndim != 2 or not x.flags.c_contiguous or x.dtype not in (np.float32, np.float64):
         raise ValueError("euler_run: x must be a C-contiguous 2-D float32 or float64 array")

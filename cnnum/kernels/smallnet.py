@@ -8,7 +8,8 @@ one per chip arithmetic:
 - per-cell float coefficients, FSR, counter-based noise (the analog chip,
   ``small_fsr_run``);
 - integers (the fixed-point chip, ``fixed_advance``: the contract is written in
-  :mod:`cnnum.backends.fixed_network`).
+  :mod:`cnnum.backends.fixed_network`; ``fixed_tick``: a controller's whole control
+  tick on the chip's state grid, memories and converters included).
 
 The hexapod's controllers are two or three layers of six cells. At that size a general
 kernel's cost is all per call, so each kernel takes a whole network run at once. The

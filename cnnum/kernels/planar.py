@@ -202,45 +202,40 @@ def _row3(xr, gr, y0, y1, y2, yn, A, dt, lo, hi, fsr, rec, acc):
     return m
 
 
+@jit(inline="always")
+def _taps3x2(t, u, a, y0, y1, y2, z0, z1, z2, j):
+    """The 9 taps of a 3x3 template (a: its coefficients row by row) at cell j of two
+    runs, t on rows y, u on rows z, each in _row3's order (inlined: the loops vectorise)."""
+    t, u = fma(a[0], y0[j], t), fma(a[0], z0[j], u)
+    t, u = fma(a[1], y0[j + 1], t), fma(a[1], z0[j + 1], u)
+    t, u = fma(a[2], y0[j + 2], t), fma(a[2], z0[j + 2], u)
+    t, u = fma(a[3], y1[j], t), fma(a[3], z1[j], u)
+    t, u = fma(a[4], y1[j + 1], t), fma(a[4], z1[j + 1], u)
+    t, u = fma(a[5], y1[j + 2], t), fma(a[5], z1[j + 2], u)
+    t, u = fma(a[6], y2[j], t), fma(a[6], z2[j], u)
+    t, u = fma(a[7], y2[j + 1], t), fma(a[7], z2[j + 1], u)
+    return fma(a[8], y2[j + 2], t), fma(a[8], z2[j + 2], u)
+
+
 @jit()
 def _two3(x0, x1, g0, g1, y0, y1, y2, z0, z1, z2, n0, n1, A, dt, lo, hi, fsr):
     """Two runs of cells in one loop, 3x3: the first as _row3(x0, g0, y0, y1, y2, n0),
     the second as _row3(x1, g1, z0, z1, z2, n1), same length, no change measured. Each
     cell's fmas are in _row3's order; the two independent chains in one loop keep the FMA
     units busier than one long chain does (measured 1.2x on one thread)."""
-    a00, a01, a02 = A[0, 0], A[0, 1], A[0, 2]
-    a10, a11, a12 = A[1, 0], A[1, 1], A[1, 2]
-    a20, a21, a22 = A[2, 0], A[2, 1], A[2, 2]
+    a = (A[0, 0], A[0, 1], A[0, 2], A[1, 0], A[1, 1], A[1, 2], A[2, 0], A[2, 1], A[2, 2])
     w = x0.shape[0]
     if fsr:
         for j in range(w):
             xo, xq = x0[j], x1[j]
-            t, u = g0[j] - xo, g1[j] - xq
-            t, u = fma(a00, y0[j], t), fma(a00, z0[j], u)
-            t, u = fma(a01, y0[j + 1], t), fma(a01, z0[j + 1], u)
-            t, u = fma(a02, y0[j + 2], t), fma(a02, z0[j + 2], u)
-            t, u = fma(a10, y1[j], t), fma(a10, z1[j], u)
-            t, u = fma(a11, y1[j + 1], t), fma(a11, z1[j + 1], u)
-            t, u = fma(a12, y1[j + 2], t), fma(a12, z1[j + 2], u)
-            t, u = fma(a20, y2[j], t), fma(a20, z2[j], u)
-            t, u = fma(a21, y2[j + 1], t), fma(a21, z2[j + 1], u)
-            t, u = fma(a22, y2[j + 2], t), fma(a22, z2[j + 2], u)
+            t, u = _taps3x2(g0[j] - xo, g1[j] - xq, a, y0, y1, y2, z0, z1, z2, j)
             v, vq = min(max(fma(dt, t, xo), lo), hi), min(max(fma(dt, u, xq), lo), hi)
             x0[j], x1[j] = v, vq
             n0[j + 1], n1[j + 1] = v, vq
     else:
         for j in range(w):
             xo, xq = x0[j], x1[j]
-            t, u = g0[j] - xo, g1[j] - xq
-            t, u = fma(a00, y0[j], t), fma(a00, z0[j], u)
-            t, u = fma(a01, y0[j + 1], t), fma(a01, z0[j + 1], u)
-            t, u = fma(a02, y0[j + 2], t), fma(a02, z0[j + 2], u)
-            t, u = fma(a10, y1[j], t), fma(a10, z1[j], u)
-            t, u = fma(a11, y1[j + 1], t), fma(a11, z1[j + 1], u)
-            t, u = fma(a12, y1[j + 2], t), fma(a12, z1[j + 2], u)
-            t, u = fma(a20, y2[j], t), fma(a20, z2[j], u)
-            t, u = fma(a21, y2[j + 1], t), fma(a21, z2[j + 1], u)
-            t, u = fma(a22, y2[j + 2], t), fma(a22, z2[j + 2], u)
+            t, u = _taps3x2(g0[j] - xo, g1[j] - xq, a, y0, y1, y2, z0, z1, z2, j)
             v, vq = fma(dt, t, xo), fma(dt, u, xq)
             x0[j], x1[j] = v, vq
             n0[j + 1], n1[j + 1] = min(max(v, lo), hi), min(max(vq, lo), hi)

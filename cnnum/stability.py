@@ -14,6 +14,8 @@ steps that make a decaying mode blow up are refused.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from .errors import StabilityError
@@ -67,28 +69,21 @@ def _unstable(lam, dt, method) -> bool:
     return bool(np.any(rate - lam.real[growing] > SPURIOUS_RATE))
 
 
-# Templates (their bytes), steps and methods already found stable: a chip backend checks
-# every run, and the spectrum costs about a millisecond (a 128x128 analog run of 1,200
-# steps takes 30 ms). Unstable ones are not kept: they raise.
-_STABLE: set = set()
-_STABLE_MAX = 256
-
-
 def check_dt(A: np.ndarray, dt: float, method: str, what: str = "template") -> None:
     """Raise :class:`StabilityError` if ``dt`` would make ``method`` diverge for ``A``."""
     if not (np.isfinite(dt) and dt > 0):
         raise StabilityError(f"dt must be a positive number, got {dt}", field="dt")
     A = np.asarray(A, dtype=float)
-    key = (A.shape, A.tobytes(), float(dt), method)
-    if key in _STABLE:
-        return
-    lam = spectrum(A)
-    lam = lam[lam.real < -1e-12]
-    if not _unstable(lam, dt, method):
-        if len(_STABLE) >= _STABLE_MAX:
-            _STABLE.clear()
-        _STABLE.add(key)
-        return
-    limit = max_stable_dt(A, method)
-    raise StabilityError(f"dt={dt:g} makes {method} integration of {what} unstable; "
-                         f"use dt <= {limit:.3g}", field="dt")
+    if _diverges(A.shape, A.tobytes(), float(dt), method):
+        limit = max_stable_dt(A, method)
+        raise StabilityError(f"dt={dt:g} makes {method} integration of {what} unstable; "
+                             f"use dt <= {limit:.3g}", field="dt")
+
+
+# Remembered by the template's bytes, step and method: a chip backend checks every run,
+# and the spectrum costs about a millisecond (a 128x128 analog run of 1,200 steps takes
+# 30 ms).
+@functools.lru_cache(maxsize=256)
+def _diverges(shape, data: bytes, dt: float, method: str) -> bool:
+    lam = spectrum(np.frombuffer(data).reshape(shape))
+    return _unstable(lam[lam.real < -1e-12], dt, method)

@@ -7,6 +7,7 @@ every key, so a validator can say ``chips/ace16k.yaml:12: analog.noise: must be 
 from __future__ import annotations
 
 import copy
+import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -106,25 +107,15 @@ def _convert(node, path, lines, file, error_cls, loader):
     return loader.construct_object(node, deep=True)
 
 
-# Parsed documents by (text, file name): a walk reads its chip profile several times and
-# a sweep reads the same files for every run; the pure-Python parser takes ~10 ms a file.
-# Keyed on the text itself, so an edited file is parsed again; each caller gets its own
-# deep copy; only documents that parsed without error are kept.
-_PARSED: dict = {}
-_PARSED_MAX = 64
-
-
 def loads(text: str, file: str = "<string>", error_cls=CnnumError) -> Located:
-    key = (text, file)
-    hit = _PARSED.get(key)
-    if hit is None:
-        hit = _parse(text, file, error_cls)
-        if len(_PARSED) >= _PARSED_MAX:
-            _PARSED.pop(next(iter(_PARSED)))
-        _PARSED[key] = hit
-    return copy.deepcopy(hit)
+    # Parsed documents are remembered by (text, file name): a walk reads its chip profile
+    # several times and a sweep reads the same files for every run, and the pure-Python
+    # parser takes ~10 ms a file. Keyed on the text itself, so an edited file is parsed
+    # again; each caller gets its own deep copy; a document that fails raises every time.
+    return copy.deepcopy(_parse(text, file, error_cls))
 
 
+@functools.lru_cache(maxsize=64)
 def _parse(text: str, file: str, error_cls) -> Located:
     try:
         node = yaml.compose(text, Loader=_Loader)

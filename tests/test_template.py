@@ -96,9 +96,9 @@ def test_unstable_dt_is_refused_with_the_limit():
         cnnum.apply("DIFFUS", x0=np.zeros((5, 5)), dt=1.6)
 
 
-def test_the_stability_check_remembers_only_what_it_found_stable():
-    # check_dt keeps stable (template, dt, method) triples; an unstable step, or a
-    # template differing in one coefficient, is still checked and refused every time.
+def test_the_stability_check_remembers_its_verdicts_per_template_step_and_method():
+    # check_dt remembers its verdict per (template, dt, method): an unstable step is
+    # refused every time, a template differing in one coefficient is checked afresh.
     from cnnum.stability import check_dt
 
     A = np.array([[0.0, 1.0, 0.0], [1.0, 2.0, 1.0], [0.0, 1.0, 0.0]])

@@ -199,7 +199,7 @@ class ControllerChain:
                       backend._lam_key)
         self._net = (float(p["lam_droop_to"]), int(in_layer), slot.x, slot.g0, slot.A,
                      slot.B, slot.z, slot.inv_tau, slot.tables, slot.fills, slot.src)
-        self._io = (np.array(out_layers, np.int64),)
+        self._out_layers = np.array(out_layers, np.int64)
         self._scratch = np.empty((2, cells))
 
     def tick(self, values, t_write, t_read, times, steps, dt):
@@ -215,7 +215,8 @@ class ControllerChain:
         backend.writes += 1 + k
         slot.step = controller_tick(
             np.ascontiguousarray(values, dtype=float).reshape(-1), *self._chip, write, keeps,
-            *self._net, amp, h, n, slot.key, slot.step, *self._io, lams, outs, self._scratch)
+            *self._net, amp, h, n, slot.key, slot.step, self._out_layers, lams, outs,
+            self._scratch)
         return (StoredLAM(lams[0], t_in),
                 [StoredLAM(lams[1 + i], float(times[i][0])) for i in range(k)],
                 [outs[i] for i in range(k)])

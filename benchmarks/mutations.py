@@ -134,6 +134,11 @@ MUTANTS = [
            "g[c], clamped = _stored(g[c], gshift, ghalf, glo, ghi)", "clamped = 0",
            ("tests/test_kernels_smallnet.py", "tests/test_machine_plan.py"),
            "castle12's fused control tick keeps the input's g whole, not as the stored word"),
+    # added 2026-12-22, morning (second session)
+    Mutant("fsr-taps-reversed", "cnnum/kernels/smallnet.py",
+           "            for t in range(T):\n", "            for t in range(T - 1, -1, -1):\n",
+           ("tests/test_time_semantics.py",),
+           "the analog network adds a cell's taps last to first (equal to rounding only)"),
 ]
 
 

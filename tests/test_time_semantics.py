@@ -90,6 +90,59 @@ def test_small_network_kernel_matches_its_twin(shape):
     np.testing.assert_allclose(x, want, rtol=0, atol=1e-12)
 
 
+def _fsr_in_order(x, g0, A, B, z, inv_tau, tables, fills, src, amp, dt, nsteps, key, step0):
+    """small_fsr_run as plain Python loops, each cell's terms added in the kernel's stated
+    order: -x, the drive (g0, or z then B's taps), A's taps, zero weights skipped."""
+    x = x.copy()
+    n_layers, cells = x.shape
+    for step in range(step0, step0 + nsteps):
+        old = x.copy()
+        noise = naive.small_noise(key, step, n_layers * cells).reshape(n_layers, cells)
+        for q in range(n_layers):
+            s = src[q]
+            for c in range(cells):
+                f = -old[q, c] + (g0[q, c] if s < 0 else z[q, c])
+                for K, layer in ((B, s), (A, q)) if s >= 0 else ((A, q),):
+                    for t in range(K.shape[1]):
+                        if K[q, t, c] != 0.0:
+                            i = tables[q][c, t]
+                            f += K[q, t, c] * (fills[q] if i < 0 else old[layer, i])
+                v = old[q, c] + dt * inv_tau[q, c] * f
+                if amp[q] > 0.0:
+                    v += amp[q] * noise[q, c]
+                x[q, c] = min(1.0, max(-1.0, v))
+    return x
+
+
+@pytest.mark.parametrize("case", range(12))
+def test_small_network_kernel_adds_each_cells_terms_in_its_stated_order(case):
+    """Bit for bit (the recorded ace16k walks depend on it, and the kernel steps cells
+    side by side): 1-18 cells a layer, so some groups of cells are partly padding; weights
+    zero here and there (a skipped tap keeps a -0.0 sum's sign); states at 0."""
+    rng = np.random.default_rng([7, case])
+    shape = [(1, 1), (1, 6), (2, 3), (5, 1), (3, 6), (1, 2)][case % 6]
+    n, cells = 1 + case % 3, shape[0] * shape[1]
+    A, B = rng.uniform(-1, 1, (2, n, 9, cells))
+    A[rng.random(A.shape) < 0.2] = 0.0
+    B[rng.random(B.shape) < 0.2] = 0.0
+    kinds = rng.integers(0, 3, n)
+    tables = np.stack([neighbour_table(shape, 1, int(k)) for k in kinds])
+    fills = np.where(kinds == 0, rng.uniform(-1, 1, n), 0.0)   # kind 0: fixed
+    src = rng.integers(-1, n, n)
+    x0 = rng.uniform(-1, 1, (n, cells))
+    x0[rng.random(x0.shape) < 0.3] = 0.0
+    g0, z = rng.uniform(-1, 1, (2, n, cells))
+    inv_tau = rng.uniform(0.8, 1.2, (n, cells))
+    amp = rng.uniform(0, 0.05, n) * (rng.random(n) < 0.7)
+    dt, steps, step0 = 0.03, int(rng.integers(1, 30)), int(rng.integers(0, 500))
+    x = x0.copy()
+    assert small_fsr_run(x, g0, A, B, z, inv_tau, tables, fills, src, amp, dt, steps,
+                         np.uint64(41 + case), step0) == step0 + steps
+    want = _fsr_in_order(x0, g0, A, B, z, inv_tau, tables, fills, src, amp, dt, steps,
+                         41 + case, step0)
+    assert x.tobytes() == want.tobytes()
+
+
 def _ticks(chip, cfile, dt, ticks=40, seed=3):
     from cnnum.compile import CompileWarning, compile_controller
     from cnnum.compile.brain import ProgramController

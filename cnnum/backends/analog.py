@@ -18,7 +18,6 @@ Every nonideality is a profile parameter (``analog:`` section) that can be zero:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -47,12 +46,19 @@ NONIDEALITIES = ("coef_bits", "weight_mismatch", "bias_offset", "tau_spread", "g
 _MISMATCH, _NOISE, _LAM, _LOAD, _EXTRA = 0, 1, 2, 3, 4
 
 
-@dataclass(frozen=True)
 class StoredLAM:
-    """What an analog memory holds: the written values and when they were written."""
+    """What an analog memory holds: the written values and when they were written.
+    Written once, never changed (a plain slotted class: a control tick makes three, and
+    a frozen dataclass costs three times as much to build)."""
 
-    values: np.ndarray
-    written_at: float
+    __slots__ = ("values", "written_at")
+
+    def __init__(self, values: np.ndarray, written_at: float):
+        self.values = values
+        self.written_at = written_at
+
+    def __repr__(self) -> str:
+        return f"StoredLAM(values={self.values!r}, written_at={self.written_at!r})"
 
 
 class AnalogBackend(ChipMixin, Backend):
@@ -379,14 +385,18 @@ class AnalogBackend(ChipMixin, Backend):
         the answers were recorded on (numpy without AVX-512 calls the C library; the
         recorded ace16k walks are tested), and math.exp costs a tenth as much: a control
         tick reads three."""
-        age = max(0.0, float(now) - written_at)
-        return math.exp(-self.params["lam_decay_per_s"] * age)
+        return kept(self.params["lam_decay_per_s"], written_at, float(now))
 
     def io_in(self, values) -> np.ndarray:
         return _quantise(values, self.params["dac_bits"])
 
     def io_out(self, values) -> np.ndarray:
         return _quantise(values, self.params["adc_bits"])
+
+
+def kept(decay_per_s: float, written_at: float, now: float) -> float:
+    """:meth:`AnalogBackend.retention` of a chip whose LAMs decay at ``decay_per_s``."""
+    return math.exp(-decay_per_s * max(0.0, now - written_at))
 
 
 # The frozen fields of recent chip instances, by what decides them: a walk on an ace16k

@@ -27,7 +27,7 @@ from ..kernels.analog import NOISE_SD, analog_run
 from ..kernels.analog_memory import controller_tick
 from ..kernels.smallnet import fold_input, small_fsr_run
 from ..stability import check_dt
-from .analog import StoredLAM
+from .analog import StoredLAM, kept
 from .chip import padded
 
 _NOISE = 1   # the noise stream of cnnum.backends.analog
@@ -183,7 +183,8 @@ class ControllerChain:
     call (:func:`cnnum.kernels.analog_memory.controller_tick`): the kernels ``io_in``,
     ``store``, ``recall``, ``set_input``, ``advance``, ``output`` and ``io_out`` call, in
     their order, on the same values, without their per-call set-up. The decay factors are
-    the backend's ``retention``, as ``recall``'s; the backend's write
+    the backend's ``retention`` (its formula, :func:`~cnnum.backends.analog.kept`), as
+    ``recall``'s; OUT's vectors are the rows of one array; the backend's write
     counter and the slot's noise step advance as theirs do."""
 
     def __init__(self, backend, slot, in_layer: int, out_layers):
@@ -192,6 +193,7 @@ class ControllerChain:
         cells = slot.shape[0] * slot.shape[1]
         self._k, self._lams, self._outs = k, (1 + k, *self.shape), (k, cells)
         self._keeps = np.empty(1 + k)
+        self._decay = float(p["lam_decay_per_s"])      # the backend's retention, per read
         # The kernel's arguments that stay the same objects tick after tick (the slot's
         # arrays change in place, never rebound), gathered once: a tick's cost is mostly
         # per call.
@@ -203,13 +205,13 @@ class ControllerChain:
         self._scratch = np.empty((2, cells))
 
     def tick(self, values, t_write, t_read, times, steps, dt):
-        slot, backend, keeps, k = self.slot, self.backend, self._keeps, self._k
+        slot, backend, keeps, k, decay = self.slot, self.backend, self._keeps, self._k, \
+            self._decay
         n, h, amp = slot._plans[steps, dt]
-        retention = backend.retention
         t_in = float(t_write)
-        keeps[0] = retention(t_in, t_read)
+        keeps[0] = kept(decay, t_in, float(t_read))
         for i, (t_w, t_r) in enumerate(times, 1):
-            keeps[i] = retention(float(t_w), t_r)
+            keeps[i] = kept(decay, float(t_w), float(t_r))
         lams, outs = np.empty(self._lams), np.empty(self._outs)   # the LAMs, OUT's vectors
         write = backend.writes
         backend.writes += 1 + k
@@ -218,8 +220,7 @@ class ControllerChain:
             *self._net, amp, h, n, slot.key, slot.step, self._out_layers, lams, outs,
             self._scratch)
         return (StoredLAM(lams[0], t_in),
-                [StoredLAM(lams[1 + i], float(times[i][0])) for i in range(k)],
-                [outs[i] for i in range(k)])
+                [StoredLAM(lams[i], float(times[i - 1][0])) for i in range(1, k + 1)], outs)
 
 
 def _embed(r: int, R: int) -> np.ndarray:

@@ -73,7 +73,7 @@ class FixedChain:
         self._io = (np.array(out_layers, np.int64), slot.y, np.empty(cells))
 
     def tick(self, values, t_write, t_read, times, steps, dt):
-        slot, k = self.slot, self._k
+        slot = self.slot
         lams, outs = np.empty(self._lams), np.empty(self._outs)   # the LAMs, OUT's vectors
         nin, nsat, gsat = fixed_tick(np.ascontiguousarray(values, dtype=float).reshape(-1),
                                      *self._net, int(steps), *self._io, lams, outs)
@@ -83,7 +83,7 @@ class FixedChain:
             slot.saturations += int(nsat)
             sat.report("accumulator", int(nsat), slot._acc_detail)
             sat.report("constant", int(gsat), slot._g_detail)
-        return lams[0], [lams[1 + i] for i in range(k)], [outs[i] for i in range(k)]
+        return lams[0], lams[1:], outs      # (the rows: the NOUTs' LAMs, OUT's vectors)
 
 
 class FixedNetwork:

@@ -51,40 +51,91 @@ def unit_noise(key, step, cell):
     return (float(fields16(z)) - IRWIN_HALL_MEAN) / IRWIN_HALL_SD
 
 
+LANES = 4   # cells stepped side by side: four independent chains of adds (measured 1.3x one)
+
+
+@jit()
+def _fsr_tables(x, g0, A, B, z, inv_tau, tables, fills, src, amp, dt, idx, wt, base, rate,
+                noise, buf):
+    """small_fsr_run's per-call tables. Unit u = q * cells + c is lane u % LANES of group
+    u // LANES; per group and tap (B's taps, then A's): each lane's weight and the index
+    of the value it multiplies in a state buffer of ``P`` units (P = groups * LANES,
+    the padding lanes weigh nothing) plus one slot per layer holding its fill value.
+    ``base``: a unit's drive before its taps (g0 for an external input, else z);
+    ``rate``: dt * inv_tau, as the step's product (dt * inv_tau) * f groups it."""
+    n_layers, n_cells = x.shape
+    n_taps = A.shape[1]
+    P = base.shape[0]
+    for q in range(n_layers):
+        s = src[q]
+        buf[0, P + q] = fills[q]
+        buf[1, P + q] = fills[q]
+        for c in range(n_cells):
+            u = q * n_cells + c
+            grp, lane = u // LANES, u % LANES
+            buf[0, u] = x[q, c]
+            base[u] = g0[q, c] if s < 0 else z[q, c]
+            rate[u] = dt * inv_tau[q, c]
+            noise[u] = amp[q]
+            for t in range(n_taps):
+                i = tables[q][c, t]
+                if s >= 0:
+                    idx[grp, t, lane] = P + q if i < 0 else s * n_cells + i
+                    wt[grp, t, lane] = B[q, t, c]
+                idx[grp, n_taps + t, lane] = P + q if i < 0 else q * n_cells + i
+                wt[grp, n_taps + t, lane] = A[q, t, c]
+
+
 @jit()
 def small_fsr_run(x, g0, A, B, z, inv_tau, tables, fills, src, amp, dt, nsteps, key,
                   step0):
     """Advance x (layers, cells) in place by ``nsteps`` FSR steps of ``dt``; steps are
-    numbered from ``step0`` for the noise. Returns the next step number."""
+    numbered from ``step0`` for the noise. Returns the next step number.
+
+    Each cell's derivative is summed in one fixed order: -x, its drive (g0, or z then
+    B's taps), A's taps, zero weights skipped (an ace16k walk is recorded to the last
+    bit). A lone cell's sum is a chain of dependent adds, so LANES cells go side by side
+    (``_fsr_tables``), each still in its own order."""
     n_layers, n_cells = x.shape
     n_taps = A.shape[1]
-    old = np.empty_like(x)
+    groups = (n_layers * n_cells + LANES - 1) // LANES
+    P = groups * LANES
+    T = 2 * n_taps
+    idx = np.zeros((groups, T, LANES), np.int64)
+    wt = np.zeros((groups, T, LANES))
+    base, rate, noise = np.zeros(P), np.zeros(P), np.zeros(P)
+    buf = np.zeros((2, P + n_layers))       # this step's states, the next step's
+    _fsr_tables(x, g0, A, B, z, inv_tau, tables, fills, src, amp, dt, idx, wt, base, rate,
+                noise, buf)
+    f = np.empty(LANES)
     for k in range(nsteps):
         step = step0 + k
-        copy2d(old, x)
-        for q in range(n_layers):
-            table = tables[q]
-            s = src[q]
-            for c in range(n_cells):
-                f = -old[q, c]
-                if s < 0:
-                    f += g0[q, c]
-                else:
-                    f += z[q, c]
-                    for t in range(n_taps):
-                        w = B[q, t, c]
-                        if w != 0.0:
-                            i = table[c, t]
-                            f += w * (fills[q] if i < 0 else old[s, i])
-                for t in range(n_taps):
-                    w = A[q, t, c]
-                    if w != 0.0:
-                        i = table[c, t]
-                        f += w * (fills[q] if i < 0 else old[q, i])
-                v = old[q, c] + dt * inv_tau[q, c] * f
-                if amp[q] > 0.0:
-                    v += amp[q] * unit_noise(key, step, q * n_cells + c)
-                x[q, c] = -1.0 if v < -1.0 else (1.0 if v > 1.0 else v)
+        cur = buf[k & 1]
+        nxt = buf[1 - (k & 1)]
+        for grp in range(groups):
+            u0 = grp * LANES
+            f0 = -cur[u0] + base[u0]
+            f1 = -cur[u0 + 1] + base[u0 + 1]
+            f2 = -cur[u0 + 2] + base[u0 + 2]
+            f3 = -cur[u0 + 3] + base[u0 + 3]
+            w, i = wt[grp], idx[grp]
+            for t in range(T):
+                # a select, not a branch: skipping a zero weight keeps a -0.0 sum's sign
+                f0 = f0 + w[t, 0] * cur[i[t, 0]] if w[t, 0] != 0.0 else f0
+                f1 = f1 + w[t, 1] * cur[i[t, 1]] if w[t, 1] != 0.0 else f1
+                f2 = f2 + w[t, 2] * cur[i[t, 2]] if w[t, 2] != 0.0 else f2
+                f3 = f3 + w[t, 3] * cur[i[t, 3]] if w[t, 3] != 0.0 else f3
+            f[0], f[1], f[2], f[3] = f0, f1, f2, f3
+            for lane in range(LANES):
+                u = u0 + lane
+                v = cur[u] + rate[u] * f[lane]
+                if noise[u] > 0.0:
+                    v += noise[u] * unit_noise(key, step, u)
+                nxt[u] = -1.0 if v < -1.0 else (1.0 if v > 1.0 else v)
+    last = buf[nsteps & 1]
+    for q in range(n_layers):
+        for c in range(n_cells):
+            x[q, c] = last[q * n_cells + c]
     return step0 + nsteps
 
 

@@ -139,6 +139,11 @@ MUTANTS = [
            "            for t in range(T):\n", "            for t in range(T - 1, -1, -1):\n",
            ("tests/test_time_semantics.py",),
            "the analog network adds a cell's taps last to first (equal to rounding only)"),
+    Mutant("ideal-net-taps-reversed", "cnnum/kernels/smallnet.py",
+           "        for m in range(W.shape[1]):\n",
+           "        for m in range(W.shape[1] - 1, -1, -1):\n",
+           ("tests/test_kernels_smallnet.py",),
+           "the ideal network adds a cell's feedback terms last to first (equal to rounding only)"),
 ]
 
 

@@ -88,6 +88,63 @@ def test_advance_matches_twin(kernel, twin, r):
         np.testing.assert_allclose(x, want, rtol=0, atol=1e-12)
 
 
+def _derivative_in_order(x, g, K, dst, src, tables, fills):
+    """dx/dt as plain Python loops, each cell's terms added in the kernels' stated order:
+    g - x, then the terms of its layer in order, each term's non-zero taps in order."""
+    y = np.clip(x, -1.0, 1.0)
+    k = np.empty_like(x)
+    for q in range(x.shape[0]):
+        for c in range(x.shape[1]):
+            f = g[q, c] - x[q, c]
+            for t in range(len(dst)):
+                if dst[t] == q:
+                    for n in range(K.shape[1]):
+                        if K[t, n] != 0.0:
+                            i = tables[q][c, n]
+                            f += K[t, n] * (fills[q] if i < 0 else y[src[t], i])
+            k[q, c] = f
+    return k
+
+
+def _advance_in_order(rk4, x, g, K, dst, src, tables, fills, fsr, dt, nsteps):
+    x = x.copy()
+    for _ in range(nsteps):
+        k1 = _derivative_in_order(x, g, K, dst, src, tables, fills)
+        if rk4:
+            k2 = _derivative_in_order(x + 0.5 * dt * k1, g, K, dst, src, tables, fills)
+            k3 = _derivative_in_order(x + 0.5 * dt * k2, g, K, dst, src, tables, fills)
+            k4 = _derivative_in_order(x + dt * k3, g, K, dst, src, tables, fills)
+            new = x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        else:
+            new = x + dt * k1
+        x = np.where(fsr[:, None], np.clip(new, -1.0, 1.0), new)
+    return x
+
+
+@pytest.mark.parametrize("rk4", [False, True], ids=["euler", "rk4"])
+@pytest.mark.parametrize("case", range(6))
+def test_advance_adds_each_cells_terms_in_its_stated_order(rk4, case):
+    """Bit for bit (the recorded ideal walks depend on it, and the kernels step cells side
+    by side): 1 to 18 cells a layer, so some groups of cells are partly padding, one to
+    four terms, weights zero here and there, a network without any feedback."""
+    rng = np.random.default_rng([11, case, rk4])
+    shape = [(1, 1), (1, 6), (2, 3), (5, 1), (3, 6), (1, 2)][case]
+    layers, terms = 1 + case % 3, 1 + case % 4
+    kinds = [BOUNDARIES[k] for k in rng.integers(0, 3, layers)]
+    tables, fills = _flat(shape, 1, kinds)
+    K = _taps(rng, terms, 1) * (case != 5)
+    dst, src = rng.integers(0, layers, (2, terms))
+    x0 = rng.uniform(-1.5, 1.5, (layers, shape[0] * shape[1]))
+    x0[rng.random(x0.shape) < 0.2] = 0.0
+    g = rng.uniform(-0.5, 0.5, x0.shape)
+    fsr = rng.random(layers) < 0.5
+    x = x0.copy()
+    (smallnet.rk4_advance if rk4 else smallnet.euler_advance)(x, g, K, dst, src, tables,
+                                                               fills, fsr, 0.05, 9)
+    want = _advance_in_order(rk4, x0, g, K, dst, src, tables, fills, fsr, 0.05, 9)
+    assert x.tobytes() == want.tobytes()
+
+
 @pytest.mark.parametrize("rk4", [False, True], ids=["euler", "rk4"])
 @pytest.mark.parametrize("sensor_layer", [0, -1])
 def test_tick_matches_twin(rk4, sensor_layer):

@@ -12,8 +12,11 @@ one per chip arithmetic:
   tick on the chip's state grid, memories and converters included).
 
 The hexapod's controllers are two or three layers of six cells. At that size a general
-kernel's cost is all per call, so each kernel takes a whole network run at once. The
-analog family's tables:
+kernel's cost is all per call, so each kernel takes a whole network run at once.
+Within a run, a cell's derivative is a short chain of dependent adds, so the float
+kernels lay the cells out flat and step LANES of them side by side, each cell's sum in
+its one stated order (tests compare plain loops bit for bit: recorded walks depend on
+every last bit). The analog family's tables:
 
 - ``tables[q]`` (cells, taps): the flat neighbour index of each tap of layer q's boundary,
   -1 for a virtual cell of a fixed boundary (value ``fills[q]``), as
@@ -168,75 +171,118 @@ def gather(values, table, fill, kernel, out):
 
 
 @jit()
-def derivative(x, g, K, dst, src, tables, fills, k, y):
-    """k = dx/dt = -x + g + sum of the feedback terms on y = clip(x, -1, 1) (``y`` is
-    scratch: the outputs are clipped once, not once per tap)."""
+def _feedback(x, g, K, dst, src, tables, fills, fsr):
+    """The advance kernels' flat form of a network (set up once per call): unit
+    u = q * cells + c is lane u % LANES of group u // LANES (padding lanes weigh
+    nothing). Per group and slot m, each lane's m-th non-zero feedback weight in its sum's
+    order (the terms t with dst[t] == q in order, each term's taps in order) and the index
+    of the output it multiplies in ``yb`` (the clipped states, then one slot per layer
+    holding its fill value: every term reads through its destination's boundary,
+    cnnum.network's rule). Returns (W, I, yb, x, g, fsr) with x, g and fsr per unit."""
+    n_layers, n_cells = x.shape
+    P = (n_layers * n_cells + LANES - 1) // LANES * LANES
+    slots = np.zeros(n_layers, np.int64)
+    for t in range(K.shape[0]):
+        for n in range(K.shape[1]):
+            if K[t, n] != 0.0:
+                slots[dst[t]] += 1
+    W = np.zeros((P // LANES, max(1, slots.max()), LANES))
+    I = np.zeros((P // LANES, max(1, slots.max()), LANES), np.int64)
+    yb = np.zeros(P + n_layers)
+    xf, gf, ff = np.zeros(P), np.zeros(P), np.zeros(P, np.bool_)
+    for q in range(n_layers):
+        yb[P + q] = fills[q]
+        for c in range(n_cells):
+            u = q * n_cells + c
+            xf[u], gf[u], ff[u] = x[q, c], g[q, c], fsr[q]
+        m = 0
+        for t in range(K.shape[0]):
+            if dst[t] == q:
+                for n in range(K.shape[1]):
+                    w = K[t, n]
+                    if w != 0.0:
+                        for c in range(n_cells):
+                            u = q * n_cells + c
+                            i = tables[q][c, n]
+                            W[u // LANES, m, u % LANES] = w
+                            I[u // LANES, m, u % LANES] = (P + q if i < 0
+                                                           else src[t] * n_cells + i)
+                        m += 1
+    return W, I, yb, xf, gf, ff
+
+
+@jit(inline="always")
+def _derivative(x, g, W, I, yb, k):
+    """k = dx/dt = -x + g + the feedback terms on y = clip(x, -1, 1) (clipped once into
+    ``yb``, not once per tap), flat units as :func:`_feedback` lays them out. Each unit's
+    sum in the order (g - x), then its slots; LANES units side by side (a lone unit's
+    sum is a chain of dependent adds)."""
+    for u in range(k.shape[0]):
+        v = x[u]
+        yb[u] = 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
+    for grp in range(W.shape[0]):
+        u0 = grp * LANES
+        f0 = g[u0] - x[u0]
+        f1 = g[u0 + 1] - x[u0 + 1]
+        f2 = g[u0 + 2] - x[u0 + 2]
+        f3 = g[u0 + 3] - x[u0 + 3]
+        w, i = W[grp], I[grp]
+        for m in range(W.shape[1]):
+            f0 = f0 + w[m, 0] * yb[i[m, 0]] if w[m, 0] != 0.0 else f0
+            f1 = f1 + w[m, 1] * yb[i[m, 1]] if w[m, 1] != 0.0 else f1
+            f2 = f2 + w[m, 2] * yb[i[m, 2]] if w[m, 2] != 0.0 else f2
+            f3 = f3 + w[m, 3] * yb[i[m, 3]] if w[m, 3] != 0.0 else f3
+        k[u0], k[u0 + 1], k[u0 + 2], k[u0 + 3] = f0, f1, f2, f3
+
+
+@jit()
+def _unflatten(xf, x):
     n_layers, n_cells = x.shape
     for q in range(n_layers):
         for c in range(n_cells):
-            v = x[q, c]
-            y[q, c] = 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
-            k[q, c] = g[q, c] - v
-    for t in range(K.shape[0]):
-        q = dst[t]
-        p = src[t]
-        table = tables[q]       # every term is read through the destination's boundary
-        for n in range(K.shape[1]):     # (cnnum.network's rule)
-            w = K[t, n]
-            if w != 0.0:
-                for c in range(n_cells):
-                    idx = table[c, n]
-                    k[q, c] += w * (fills[q] if idx < 0 else y[p, idx])
+            x[q, c] = xf[q * n_cells + c]
 
 
 @jit()
 def euler_advance(x, g, K, dst, src, tables, fills, fsr, dt, nsteps):
     """Advance states x (layers, cells) in place by ``nsteps`` Euler steps of ``dt``."""
-    n_layers, n_cells = x.shape
-    k1 = np.empty_like(x)
-    y = np.empty_like(x)
+    W, I, yb, xf, gf, ff = _feedback(x, g, K, dst, src, tables, fills, fsr)
+    k1 = np.empty_like(xf)
     for _ in range(nsteps):
-        derivative(x, g, K, dst, src, tables, fills, k1, y)
-        for q in range(n_layers):
-            for c in range(n_cells):
-                v = x[q, c] + dt * k1[q, c]
-                if fsr[q]:
-                    v = 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
-                x[q, c] = v
+        _derivative(xf, gf, W, I, yb, k1)
+        for u in range(xf.size):
+            v = xf[u] + dt * k1[u]
+            if ff[u]:
+                v = 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
+            xf[u] = v
+    _unflatten(xf, x)
 
 
 @jit()
 def rk4_advance(x, g, K, dst, src, tables, fills, fsr, dt, nsteps):
     """``nsteps`` classical RK4 steps of dt (FSR layers clipped after each whole step, as
     cnnum.network does): the ideal model's continuous-time integrator."""
-    k1 = np.empty_like(x)
-    k2 = np.empty_like(x)
-    k3 = np.empty_like(x)
-    k4 = np.empty_like(x)
-    xs = np.empty_like(x)
-    y = np.empty_like(x)
-    n_layers, n_cells = x.shape
+    W, I, yb, xf, gf, ff = _feedback(x, g, K, dst, src, tables, fills, fsr)
+    k1, k2, k3, k4 = (np.empty_like(xf), np.empty_like(xf), np.empty_like(xf),
+                      np.empty_like(xf))
+    xs = np.empty_like(xf)
     for _ in range(nsteps):
-        derivative(x, g, K, dst, src, tables, fills, k1, y)
-        for q in range(n_layers):
-            for c in range(n_cells):
-                xs[q, c] = x[q, c] + 0.5 * dt * k1[q, c]
-        derivative(xs, g, K, dst, src, tables, fills, k2, y)
-        for q in range(n_layers):
-            for c in range(n_cells):
-                xs[q, c] = x[q, c] + 0.5 * dt * k2[q, c]
-        derivative(xs, g, K, dst, src, tables, fills, k3, y)
-        for q in range(n_layers):
-            for c in range(n_cells):
-                xs[q, c] = x[q, c] + dt * k3[q, c]
-        derivative(xs, g, K, dst, src, tables, fills, k4, y)
-        for q in range(n_layers):
-            for c in range(n_cells):
-                v = x[q, c] + dt / 6.0 * (k1[q, c] + 2.0 * k2[q, c] + 2.0 * k3[q, c]
-                                          + k4[q, c])
-                if fsr[q]:
-                    v = 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
-                x[q, c] = v
+        _derivative(xf, gf, W, I, yb, k1)
+        for u in range(xf.size):
+            xs[u] = xf[u] + 0.5 * dt * k1[u]
+        _derivative(xs, gf, W, I, yb, k2)
+        for u in range(xf.size):
+            xs[u] = xf[u] + 0.5 * dt * k2[u]
+        _derivative(xs, gf, W, I, yb, k3)
+        for u in range(xf.size):
+            xs[u] = xf[u] + dt * k3[u]
+        _derivative(xs, gf, W, I, yb, k4)
+        for u in range(xf.size):
+            v = xf[u] + dt / 6.0 * (k1[u] + 2.0 * k2[u] + 2.0 * k3[u] + k4[u])
+            if ff[u]:
+                v = 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
+            xf[u] = v
+    _unflatten(xf, x)
 
 
 def tick(x, u, g, bias, Kc, cdst, csrc, K, dst, src, tables, fills, fsr, dt, nsteps,

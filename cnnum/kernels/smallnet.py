@@ -54,7 +54,9 @@ def unit_noise(key, step, cell):
     return (float(fields16(z)) - IRWIN_HALL_MEAN) / IRWIN_HALL_SD
 
 
-LANES = 4   # cells stepped side by side: four independent chains of adds (measured 1.3x one)
+# Cells stepped side by side, four independent chains of adds (the loops write out four
+# lanes; measured 1.3x one lane on the analog network, 1.5x on the ideal one's RK4).
+LANES = 4
 
 
 @jit()

@@ -18,14 +18,20 @@ def test_threads_to_use(threads, cpus, others, want):
     assert config.threads_to_use(threads, cpus, others) == want
 
 
-def test_our_own_runnable_threads_are_not_counted_as_other_processes():
+def test_our_own_runnable_threads_are_not_counted_as_other_processes(monkeypatch):
     """The machine shows 1 + 2 runnable tasks, all of them ours (the caller and two
     spinning workers): the launch takes both threads; when the two are another process's,
-    one."""
+    one. (The guard on, whatever the environment running the tests says.)"""
+    monkeypatch.delenv("CNNUM_LOAD_CHECK", raising=False)
     assert config.free_threads(2, counts=(3, 3, 2)) == 2
     assert config.free_threads(2, counts=(3, 1, 2)) == 1
     assert config.free_threads(2, counts=(1, 1, 2)) == 2          # an idle machine
     assert config.free_threads(4, counts=(5, 2, 4)) == 1
+
+
+def test_the_guard_can_be_turned_off(monkeypatch):
+    monkeypatch.setenv("CNNUM_LOAD_CHECK", "0")
+    assert config.free_threads(2, counts=(3, 1, 2)) == 2          # busy, yet both threads
 
 
 def test_own_running_tasks_sees_our_busy_threads():

@@ -55,7 +55,8 @@ def unit_noise(key, step, cell):
 
 
 # Cells stepped side by side, four independent chains of adds (the loops write out four
-# lanes; measured 1.3x one lane on the analog network, 1.5x on the ideal one's RK4).
+# lanes): against one cell at a time, on the bundled controllers (benchmarks/bench_tick.py,
+# call overheads included) the ideal fused tick 1.45x, ace16k's network advance 1.18x.
 LANES = 4
 
 

@@ -16,16 +16,22 @@
 - Processes that compile into one cache at once (a first run's background warm-up,
   cnnum.warmup; a process pool's workers) save one function's entries at a time: a lock
   file per function beside numba's index (see "Two processes compiling into one cache").
+- numba checks a cached function against its own file only, so after an edit to a
+  function it calls from another file (a ``git pull`` in a checkout) the caller would
+  load its old machine code; :func:`clear_stale_caches` drops every kernel's cache files
+  when any kernel source changes.
 """
 
 from __future__ import annotations
 
 import fcntl
+import hashlib
 import os
 import sys
 import threading
 import time
 from contextlib import contextmanager
+from pathlib import Path
 
 import numba
 from numba.core import event
@@ -43,6 +49,53 @@ from .. import progress
 os.environ.setdefault("GOMP_SPINCOUNT", "30000")
 
 PARALLEL = os.environ.get("CNNUM_PARALLEL", "1") != "0"
+
+
+def clear_stale_caches(sources: Path, cache: Path) -> bool:
+    """Delete numba's cache files in ``cache`` unless they were compiled from the ``*.py``
+    files of ``sources`` as they are now (their names and bytes, hashed into a stamp file
+    beside them). numba invalidates a function's entry when its own file changes, not when
+    a callee's does: kernels call each other across files, and a stale entry would run the
+    old arithmetic silently. Returns whether it cleared. A cache it cannot write (a
+    read-only install) is left alone."""
+    digest = hashlib.sha256()
+    for path in sorted(sources.glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    stamp = cache / "cnnum-sources.sha256"
+    try:
+        if stamp.read_text() == digest.hexdigest():
+            return False
+    except OSError:
+        pass
+    try:
+        cache.mkdir(exist_ok=True)
+        for f in list(cache.glob("*.nbi")) + list(cache.glob("*.nbc")):
+            f.unlink(missing_ok=True)
+        part = cache / f"{stamp.name}.{os.getpid()}"
+        part.write_text(digest.hexdigest())
+        os.replace(part, stamp)        # whole, for a process reading it at the same time
+    except OSError:
+        return False
+    return True
+
+
+def kernel_cache_dir(sources: Path) -> Path:
+    """Where numba keeps the cache files of the functions defined in ``sources``: beside
+    them, or under ``NUMBA_CACHE_DIR`` where the user set one (numba's own sub-path)."""
+    from numba.core import caching
+    from numba.core import config as numba_config
+
+    if numba_config.CACHE_DIR:
+        try:
+            sub = caching._CacheLocator.get_suitable_cache_subpath(str(sources / "x.py"))
+            return Path(numba_config.CACHE_DIR) / sub
+        except AttributeError:     # another numba: its beside-the-source default then
+            pass
+    return sources / "__pycache__"
+
+
+clear_stale_caches(Path(__file__).parent, kernel_cache_dir(Path(__file__).parent))
+
 
 # Boundary kinds as small integers for the kernels (mirrors cnnum.boundary).
 FIXED = 0

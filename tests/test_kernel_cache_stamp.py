@@ -26,6 +26,7 @@ def test_a_changed_callee_drops_every_cached_kernel(tmp_path):
     _cached(cache, "a.f-1.py311.nbi", "a.f-1.py311.1.nbc", "b.cpython-311.pyc")
     assert clear_stale_caches(src, cache)              # no stamp yet: cleared, stamped
     assert sorted(p.name for p in cache.iterdir()) == ["b.cpython-311.pyc",
+                                                       "cnnum-sources.lock",
                                                        "cnnum-sources.sha256"]
     _cached(cache, "a.f-1.py311.nbi", "a.f-1.py311.1.nbc")
     assert not clear_stale_caches(src, cache)          # same sources: kept
@@ -35,6 +36,16 @@ def test_a_changed_callee_drops_every_cached_kernel(tmp_path):
     assert not (cache / "a.f-1.py311.nbi").exists() and not (cache / "a.f-1.py311.1.nbc").exists()
     assert (cache / "b.cpython-311.pyc").exists()      # Python's own files stay
     assert not clear_stale_caches(src, cache)
+
+
+def test_a_new_cache_is_stamped_and_nothing_to_clear(tmp_path):
+    src, _ = _tree(tmp_path)
+    fresh = tmp_path / "elsewhere" / "cache"
+    assert not clear_stale_caches(src, fresh)          # nothing there: nothing cleared
+    assert (fresh / "cnnum-sources.sha256").exists()
+    _cached(fresh, "a.f-1.py311.nbi")                  # what this process then saves
+    assert not clear_stale_caches(src, fresh)          # a second process keeps it
+    assert (fresh / "a.f-1.py311.nbi").exists()
 
 
 def test_a_renamed_source_counts_as_a_change(tmp_path):

@@ -57,26 +57,38 @@ def clear_stale_caches(sources: Path, cache: Path) -> bool:
     beside them). numba invalidates a function's entry when its own file changes, not when
     a callee's does: kernels call each other across files, and a stale entry would run the
     old arithmetic silently. Returns whether it cleared. A cache it cannot write (a
-    read-only install) is left alone."""
+    read-only install) is left alone.
+
+    Processes starting together (a pool's workers) check under one lock, and the stamp is
+    written before this process compiles anything: a second process finds it and keeps the
+    first one's new entries."""
     digest = hashlib.sha256()
     for path in sorted(sources.glob("*.py")):
         digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
     stamp = cache / "cnnum-sources.sha256"
     try:
         if stamp.read_text() == digest.hexdigest():
-            return False
+            return False                        # the usual case: no lock needed
     except OSError:
         pass
     try:
-        cache.mkdir(exist_ok=True)
-        for f in list(cache.glob("*.nbi")) + list(cache.glob("*.nbc")):
-            f.unlink(missing_ok=True)
-        part = cache / f"{stamp.name}.{os.getpid()}"
-        part.write_text(digest.hexdigest())
-        os.replace(part, stamp)        # whole, for a process reading it at the same time
+        cache.mkdir(parents=True, exist_ok=True)
+        with open(cache / "cnnum-sources.lock", "a") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            try:
+                if stamp.read_text() == digest.hexdigest():
+                    return False                # another process stamped it meanwhile
+            except OSError:
+                pass
+            stale = list(cache.glob("*.nbi")) + list(cache.glob("*.nbc"))
+            for f in stale:
+                f.unlink(missing_ok=True)
+            part = cache / f"{stamp.name}.{os.getpid()}"
+            part.write_text(digest.hexdigest())
+            os.replace(part, stamp)
     except OSError:
         return False
-    return True
+    return bool(stale)
 
 
 def kernel_cache_dir(sources: Path) -> Path:

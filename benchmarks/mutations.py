@@ -7,7 +7,10 @@
 Each mutant is applied to a fresh copy of the working tree (tracked and untracked files
 that git does not ignore, modification times kept), always at the same path with one
 numba cache shared by all mutants: numba stamps each source by its time and size, so the
-mutated file recompiles and the others load from the cache. The tests named for the
+mutated file recompiles and the others load from the cache, but for a mutant in a kernel
+file: it changes the kernels' source stamp, so every kernel recompiles
+(``cnnum.kernels.config.clear_stale_caches``; without it, a kernel that calls the mutated
+one from another file would run its cached, unmutated code). The tests named for the
 mutant run there (default suite selection: slow tests stay deselected, as in CI). A mutant the
 tests fail on is killed; one they pass is a hole in the specification. Not run by CI;
 add a mutant whenever a bug is fixed, so the bug cannot come back unnoticed.
@@ -66,8 +69,7 @@ MUTANTS = [
            "rows.append(dict(case=name, error_rate=0.0,",
            ("tests/test_sweep.py",), "the template sweep's error_rate forced to 0"),
     Mutant("boundary-rule", "cnnum/kernels/smallnet.py",
-           "table = tables[q]       # every term is read through the destination's boundary",
-           "table = tables[p]       # every term is read through the destination's boundary",
+           "i = tables[q][c, n]", "i = tables[src[t]][c, n]",
            ("tests/test_robot_tinycnn.py", "tests/test_machine_network.py"),
            "the small-network kernel reads a coupled layer through the source's boundary"),
     Mutant("reframe-skipped", "cnnum/network.py",
@@ -75,8 +77,7 @@ MUTANTS = [
            ("tests/test_kernels_layered.py",),
            "cnnum.network reads a coupled layer through the source's boundary"),
     Mutant("rk4-weights", "cnnum/kernels/smallnet.py",
-           "(k1[q, c] + 2.0 * k2[q, c] + 2.0 * k3[q, c]",
-           "(k1[q, c] + 1.0 * k2[q, c] + 3.0 * k3[q, c]",
+           "(k1[u] + 2.0 * k2[u] + 2.0 * k3[u]", "(k1[u] + 1.0 * k2[u] + 3.0 * k3[u]",
            ("tests/test_robot_tinycnn.py", "tests/test_time_semantics.py"),
            "RK4's stage weights wrong (still consistent to first order)"),
     Mutant("noise-per-step", "cnnum/backends/analog_network.py",

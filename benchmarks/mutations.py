@@ -136,15 +136,10 @@ MUTANTS = [
            ("tests/test_kernels_smallnet.py", "tests/test_machine_plan.py"),
            "castle12's fused control tick keeps the input's g whole, not as the stored word"),
     # added 2026-12-22, morning (second session)
-    Mutant("fsr-taps-reversed", "cnnum/kernels/smallnet.py",
-           "            for t in range(T):\n", "            for t in range(T - 1, -1, -1):\n",
-           ("tests/test_time_semantics.py",),
-           "the analog network adds a cell's taps last to first (equal to rounding only)"),
-    Mutant("ideal-net-taps-reversed", "cnnum/kernels/smallnet.py",
-           "        for m in range(W.shape[1]):\n",
-           "        for m in range(W.shape[1] - 1, -1, -1):\n",
-           ("tests/test_kernels_smallnet.py",),
-           "the ideal network adds a cell's feedback terms last to first (equal to rounding only)"),
+    Mutant("lane-sums-reversed", "cnnum/kernels/smallnet.py",
+           "    for m in range(w.shape[0]):\n", "    for m in range(w.shape[0] - 1, -1, -1):\n",
+           ("tests/test_time_semantics.py", "tests/test_kernels_smallnet.py"),
+           "the small networks add a cell's taps last to first (equal to rounding only)"),
 ]
 
 

@@ -55,9 +55,23 @@ def unit_noise(key, step, cell):
 
 
 # Cells stepped side by side, four independent chains of adds (the loops write out four
-# lanes): against one cell at a time, on the bundled controllers (benchmarks/bench_tick.py,
-# call overheads included) the ideal fused tick 1.45x, ace16k's network advance 1.18x.
+# lanes): against the one-cell-at-a-time kernels of e93f9ab run from a copy in the same
+# minutes, benchmarks/bench_tick.py on the bundled controllers (call overheads included)
+# read the ideal fused tick 1.45x faster, ace16k's network advance 1.18x.
 LANES = 4
+
+
+@jit(inline="always")
+def _lane_sums(f0, f1, f2, f3, w, i, values):
+    """Four sums side by side: lane l adds w[m, l] * values[i[m, l]] for each slot m in
+    order, a zero weight skipped (a select, not a branch; skipping keeps a -0.0 sum's
+    sign). Inlined, so the four chains stay in registers."""
+    for m in range(w.shape[0]):
+        f0 = f0 + w[m, 0] * values[i[m, 0]] if w[m, 0] != 0.0 else f0
+        f1 = f1 + w[m, 1] * values[i[m, 1]] if w[m, 1] != 0.0 else f1
+        f2 = f2 + w[m, 2] * values[i[m, 2]] if w[m, 2] != 0.0 else f2
+        f3 = f3 + w[m, 3] * values[i[m, 3]] if w[m, 3] != 0.0 else f3
+    return f0, f1, f2, f3
 
 
 @jit()
@@ -106,9 +120,8 @@ def small_fsr_run(x, g0, A, B, z, inv_tau, tables, fills, src, amp, dt, nsteps, 
     n_taps = A.shape[1]
     groups = (n_layers * n_cells + LANES - 1) // LANES
     P = groups * LANES
-    T = 2 * n_taps
-    idx = np.zeros((groups, T, LANES), np.int64)
-    wt = np.zeros((groups, T, LANES))
+    idx = np.zeros((groups, 2 * n_taps, LANES), np.int64)
+    wt = np.zeros((groups, 2 * n_taps, LANES))
     base, rate, noise = np.zeros(P), np.zeros(P), np.zeros(P)
     buf = np.zeros((2, P + n_layers))       # this step's states, the next step's
     _fsr_tables(x, g0, A, B, z, inv_tau, tables, fills, src, amp, dt, idx, wt, base, rate,
@@ -120,18 +133,9 @@ def small_fsr_run(x, g0, A, B, z, inv_tau, tables, fills, src, amp, dt, nsteps, 
         nxt = buf[1 - (k & 1)]
         for grp in range(groups):
             u0 = grp * LANES
-            f0 = -cur[u0] + base[u0]
-            f1 = -cur[u0 + 1] + base[u0 + 1]
-            f2 = -cur[u0 + 2] + base[u0 + 2]
-            f3 = -cur[u0 + 3] + base[u0 + 3]
-            w, i = wt[grp], idx[grp]
-            for t in range(T):
-                # a select, not a branch: skipping a zero weight keeps a -0.0 sum's sign
-                f0 = f0 + w[t, 0] * cur[i[t, 0]] if w[t, 0] != 0.0 else f0
-                f1 = f1 + w[t, 1] * cur[i[t, 1]] if w[t, 1] != 0.0 else f1
-                f2 = f2 + w[t, 2] * cur[i[t, 2]] if w[t, 2] != 0.0 else f2
-                f3 = f3 + w[t, 3] * cur[i[t, 3]] if w[t, 3] != 0.0 else f3
-            f[0], f[1], f[2], f[3] = f0, f1, f2, f3
+            f[0], f[1], f[2], f[3] = _lane_sums(
+                -cur[u0] + base[u0], -cur[u0 + 1] + base[u0 + 1], -cur[u0 + 2] + base[u0 + 2],
+                -cur[u0 + 3] + base[u0 + 3], wt[grp], idx[grp], cur)
             for lane in range(LANES):
                 u = u0 + lane
                 v = cur[u] + rate[u] * f[lane]
@@ -218,24 +222,15 @@ def _feedback(x, g, K, dst, src, tables, fills, fsr):
 def _derivative(x, g, W, I, yb, k):
     """k = dx/dt = -x + g + the feedback terms on y = clip(x, -1, 1) (clipped once into
     ``yb``, not once per tap), flat units as :func:`_feedback` lays them out. Each unit's
-    sum in the order (g - x), then its slots; LANES units side by side (a lone unit's
-    sum is a chain of dependent adds)."""
+    sum in the order (g - x), then its slots (:func:`_lane_sums`)."""
     for u in range(k.shape[0]):
         v = x[u]
         yb[u] = 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
     for grp in range(W.shape[0]):
         u0 = grp * LANES
-        f0 = g[u0] - x[u0]
-        f1 = g[u0 + 1] - x[u0 + 1]
-        f2 = g[u0 + 2] - x[u0 + 2]
-        f3 = g[u0 + 3] - x[u0 + 3]
-        w, i = W[grp], I[grp]
-        for m in range(W.shape[1]):
-            f0 = f0 + w[m, 0] * yb[i[m, 0]] if w[m, 0] != 0.0 else f0
-            f1 = f1 + w[m, 1] * yb[i[m, 1]] if w[m, 1] != 0.0 else f1
-            f2 = f2 + w[m, 2] * yb[i[m, 2]] if w[m, 2] != 0.0 else f2
-            f3 = f3 + w[m, 3] * yb[i[m, 3]] if w[m, 3] != 0.0 else f3
-        k[u0], k[u0 + 1], k[u0 + 2], k[u0 + 3] = f0, f1, f2, f3
+        k[u0], k[u0 + 1], k[u0 + 2], k[u0 + 3] = _lane_sums(
+            g[u0] - x[u0], g[u0 + 1] - x[u0 + 1], g[u0 + 2] - x[u0 + 2], g[u0 + 3] - x[u0 + 3],
+            W[grp], I[grp], yb)
 
 
 @jit()

@@ -332,3 +332,18 @@ def test_chip_limits():
         chip.run(cnnum.library.get("LOGNOT").replace(boundary="periodic"), np.ones((5, 5)))
     r = chip.run(cnnum.library.get("LOGNOT"), np.ones((5, 5)), t_end=5)
     assert r.chip_time == pytest.approx(5 * 2e-8)
+
+
+def test_lam_retention_is_numpys_exp_of_a_float_bit_for_bit():
+    """The recorded walks were made with numpy's exp of a float; retention now calls the C
+    library's exp (math.exp), which numpy's scalar exp calls on a numpy without AVX-512.
+    Ages across a walk's range (0 to 30 s) at every profile's decay rates and others."""
+    from cnnum.backends.analog import kept
+
+    rng = np.random.default_rng(20261222)
+    rates = [backends.get(f"ace16k@{v}").params["lam_decay_per_s"] for v in (1, 2, 3, 4)]
+    for rate in rates + list(rng.uniform(0.0, 50.0, 20)):
+        written = rng.uniform(0.0, 20.0, 5000)
+        for w, now in zip(written, written + rng.uniform(-0.1, 10.0, 5000), strict=True):
+            age = max(0.0, float(now) - float(w))          # the former formula's age
+            assert kept(rate, float(w), float(now)) == float(np.exp(-rate * age))

@@ -48,8 +48,8 @@ _MISMATCH, _NOISE, _LAM, _LOAD, _EXTRA = 0, 1, 2, 3, 4
 
 class StoredLAM:
     """What an analog memory holds: the written values and when they were written.
-    Written once, never changed (a plain slotted class: a control tick makes three, and
-    a frozen dataclass costs three times as much to build)."""
+    Written once, never changed (a plain slotted class rather than a frozen dataclass,
+    whose checked construction costs more: a control tick makes three)."""
 
     __slots__ = ("values", "written_at")
 
@@ -380,11 +380,11 @@ class AnalogBackend(ChipMixin, Backend):
 
     def retention(self, written_at: float, now: float) -> float:
         """The fraction of a LAM value written at ``written_at`` kept at chip time ``now``
-        (towards ``lam_droop_to``): exp(-lam_decay_per_s * age), the C library's exp.
-        numpy's exp of a float gave the same on 600,000 random exponents on the machine
-        the answers were recorded on (numpy without AVX-512 calls the C library; the
-        recorded ace16k walks are tested), and math.exp costs a tenth as much: a control
-        tick reads three."""
+        (towards ``lam_droop_to``): exp(-lam_decay_per_s * age), the C library's exp,
+        which the recorded walks were made with through numpy's exp of a float (numpy
+        without AVX-512 calls the C library: ``tests/test_backend_analog.py`` compares
+        the two on random ages, and the recorded ace16k walks are tested); math.exp
+        skips numpy's per-call cost, and a control tick reads three."""
         return kept(self.params["lam_decay_per_s"], written_at, float(now))
 
     def io_in(self, values) -> np.ndarray:

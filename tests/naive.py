@@ -729,3 +729,27 @@ def controller_tick(values, dac, adc, sigma, key, write, keeps, to, fold_q, x, g
         lam_outs.append(lam)
         outs.append(quantise(recalled(lam, keeps[1 + k], to), adc))
     return x, g0, lam_in, np.array(lam_outs), np.array(outs), step0 + nsteps
+
+
+def realise_taps(values, gain, offset, live, with_offset, dtype):
+    """kernels.analog.realise_taps as numpy: the live taps' per-cell A, an operation at a
+    time in float64, then stored in ``dtype``."""
+    live = np.asarray(live, dtype=np.int64)
+    out = np.asarray(values, np.float64)[live][:, None, None] * np.asarray(gain)[live]
+    if with_offset:
+        out = out + np.asarray(offset)[live]
+    return out.astype(dtype)
+
+
+def add_input_term(g, values, gain, offset, used, k, upad, with_offset):
+    """kernels.analog.add_input_term as numpy: g plus each used tap's realised B times the
+    input shifted to that tap, one tap after the other."""
+    g = np.array(g, dtype=np.float64)
+    h, w = g.shape
+    for t in used:
+        di, dj = divmod(int(t), k)
+        b = values[t] * gain[t]
+        if with_offset:
+            b = b + offset[t]
+        g = g + b * upad[di:di + h, dj:dj + w]
+    return g

@@ -347,3 +347,122 @@ def test_lam_retention_is_numpys_exp_of_a_float_bit_for_bit():
         for w, now in zip(written, written + rng.uniform(-0.1, 10.0, 5000), strict=True):
             age = max(0.0, float(now) - float(w))          # the former formula's age
             assert kept(rate, float(w), float(now)) == float(np.exp(-rate * age))
+
+
+@pytest.mark.parametrize("chip", ["ace16k@3", "ace16k@4"])
+def test_remembered_template_coefficients_change_no_run(chip):
+    """A template's per-cell coefficients are remembered where every application realises
+    the same ones (no coef_error_load: v1-v3; AnalogBackend._template_part): a sequence of
+    applications, templates repeated and interleaved, gives the states of a chip that
+    remembers nothing, bit for bit, noise included; v4 (a fresh error per application)
+    remembers nothing. The remembered arrays are read-only."""
+    rng = np.random.default_rng(11)
+    shape = (24, 20)
+    u = rng.uniform(-1, 1, shape)
+    edge, dense = cnnum.library.get("EDGE"), cnnum.Template(
+        A=rng.uniform(-.3, .3, (3, 3)), B=rng.uniform(-.5, .5, (3, 3)), z=0.1, name="D")
+    other_b = dense.replace(B=rng.uniform(-.5, .5, (3, 3)), name="D2")     # the same A
+    other_z = dense.replace(z=-0.2, name="D3")
+    order = [edge, dense, edge, dense, other_b, dense, other_z, edge, other_b]
+    kept, forgetful = backends.get(chip, seed=3), backends.get(chip, seed=3)
+    forgetful.PARTS_BYTES = 0
+    for t in order:
+        a = kept.run(t, u, u, t_end=1.0)
+        b = forgetful.run(t, u, u, t_end=1.0)
+        assert np.array_equal(a.state, b.state) and a.counters == b.counters
+    assert not forgetful._parts_kept
+    if chip == "ace16k@3":
+        assert len(kept._parts_kept) == 4
+        B, z, taps, coef, inv_tau, _ = kept._template_part(kept.load(dense), shape)
+        assert not any(a.flags.writeable for a in (B, z, taps, coef, inv_tau))
+        with pytest.raises(ValueError):
+            coef[0, 0, 0] = 1.0
+        assert not np.shares_memory(B, dense.B)     # a copy, not the template's own B
+    else:
+        assert not kept._parts_kept
+
+
+def test_remembered_tap_fields_are_the_fields_picked_and_multiplied():
+    """The per-tap gains a run multiplies (AnalogBackend._tap_fields, remembered per shape
+    and radius) are the chip's fields for those taps times the smooth field, and the
+    offsets those taps' offsets, for both radii and a second shape."""
+    chip = backends.get("ace16k@4", seed=5)
+    for shape, r in (((16, 12), 1), ((16, 12), 0), ((7, 9), 1), ((16, 12), 1)):
+        f = chip.chip_fields(shape)
+        idx = chip._tap_index(r)
+        got = chip._tap_fields(shape, r, f, idx)
+        assert np.array_equal(got["a_gain"], f["a_gain"][idx] * f["field"])
+        assert np.array_equal(got["b_gain"], f["b_gain"][idx] * f["field"])
+        assert np.array_equal(got["a_offset"], f["a_offset"][idx])
+        assert np.array_equal(got["b_offset"], f["b_offset"][idx])
+        assert not got["a_gain"].flags.writeable
+
+
+@pytest.mark.parametrize("chip", ["ace16k@3", "ace16k@4", "ace4k@4"])
+def test_a_runs_coefficients_are_the_effective_coefficients_bit_for_bit(chip):
+    """A run builds its per-cell A and its input term in one pass per tap
+    (kernels.analog.realise_taps, add_input_term); they are the planes of
+    effective_coefficients (numpy, an operation at a time) bit for bit, for dense and
+    sparse templates, radius 0 and 1, a picture smaller than the array, a bias map, and
+    the per-application errors of v4."""
+    from cnnum.backends.chip import padded
+
+    rng = np.random.default_rng(21)
+    be = backends.get(chip, seed=4)
+    full = be.resources.array_shape
+    for trial in range(12):
+        shape = full if trial % 3 == 0 else (int(rng.integers(3, full[0])),
+                                             int(rng.integers(3, full[1])))
+        A = rng.uniform(-1, 1, (3, 3)) * (rng.random((3, 3)) < 0.6)
+        B = rng.uniform(-1, 1, (3, 3)) * (rng.random((3, 3)) < 0.5)
+        if trial % 4 == 1:
+            A, B = np.pad([[A[1, 1]]], 1), np.pad([[B[1, 1]]], 1)     # centre only
+        z = rng.uniform(-.5, .5, shape) if trial % 5 == 2 else float(rng.uniform(-.5, .5))
+        t = be.load(cnnum.Template(A=A, B=B, z=z, boundary="zero-flux", name="T"))
+        u = rng.uniform(-1, 1, shape)
+        eff = be.effective_coefficients(t, shape, application=be.runs)
+        _, _, taps, coef, inv_tau, _ = be._template_part(t, shape)
+        every, k = be.multiplier_offsets, 2 * t.radius + 1
+        live = [i for i, v in enumerate(t.A.reshape(-1)) if v != 0 or every]
+        assert [tuple(d) for d in taps] == [divmod(i, k) for i in live]
+        assert coef.tobytes() == eff["A"][live].astype(be.dtype).tobytes()
+        assert inv_tau.tobytes() == eff["inv_tau"].astype(be.dtype).tobytes()
+        g = eff["z"].copy()
+        upad = padded(u, t.radius, t.boundary, t.boundary.value)
+        h, w = shape
+        for i, (di, dj) in enumerate(np.ndindex(k, k)):
+            if t.B[di, dj] != 0 or every:
+                g += eff["B"][i] * upad[di:di + h, dj:dj + w]
+        got = be._prepared(t, u, shape, 1.0, None, "euler")["g"]
+        assert got.tobytes() == g.astype(be.dtype).tobytes()
+        be.runs += 1                           # v4: the next application's errors
+
+
+@pytest.mark.parametrize("with_offset", [False, True])
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_coefficient_kernels_match_their_numpy_twins_bit_for_bit(with_offset, dtype):
+    """kernels.analog.realise_taps and add_input_term against naive.realise_taps and
+    naive.add_input_term on random fields (whole and cut-out views, as a picture smaller
+    than the array reads them), taps and inputs."""
+    from cnnum.kernels.analog import add_input_term, realise_taps
+
+    rng = np.random.default_rng(8)
+    for trial in range(20):
+        h, w = (int(v) for v in rng.integers(2, 17, 2))
+        k = 3 if trial % 3 else 1
+        cut = trial % 2 == 1
+        full = (k * k, h + 3 * cut, w + 2 * cut)
+        gain = rng.normal(1, 0.1, full)[:, :h, :w]
+        offset = rng.normal(0, 0.01, full)[:, :h, :w]
+        values = rng.uniform(-2, 2, k * k)
+        live = np.flatnonzero(rng.random(k * k) < 0.7).astype(np.int64)
+        out = np.empty((live.size, h, w), dtype)
+        realise_taps(out, values, gain, offset, live, with_offset)
+        want = naive.realise_taps(values, gain, offset, live, with_offset, dtype)
+        assert out.tobytes() == want.tobytes()
+        upad = rng.uniform(-1, 1, (h + k - 1, w + k - 1))
+        g0 = rng.uniform(-1, 1, (h, w))
+        g = g0.copy()
+        add_input_term(g, values, gain, offset, live, k, upad, with_offset)
+        assert g.tobytes() == naive.add_input_term(g0, values, gain, offset, live, k, upad,
+                                                   with_offset).tobytes()

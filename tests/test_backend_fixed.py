@@ -151,6 +151,37 @@ def test_coefficients_out_of_range_error_or_clamp_with_a_warning_naming_them():
         castle(on_coef_overflow="clamp").run(t, P, t_end=1)
 
 
+def test_a_remembered_folding_is_the_folding_and_still_reports_each_application():
+    """The backend folds a template once per step size (FixedBackend._folded); every
+    application still reports its clamped coefficients and counts them, a template that
+    differs in any coefficient, the bias or h gets its own folding, and the shared arrays
+    cannot be changed by a caller."""
+    be = castle(strict=False, on_coef_overflow="clamp")
+    t = cnnum.Template(A=1, B=[[0, 0, 0], [0, 40, 0], [0, 0, 0]], z=0.25, name="BIG")
+    P = np.ones((8, 8))
+    for _ in range(3):
+        with pytest.warns(SaturationWarning, match=r"B\[1\]\[1\]=40"):
+            r = be.run(t, P, t_end=1)
+        assert r.counters["coefficient_saturations"] == 1
+    f = be._folded(t, be.h)
+    assert be._folded(t, be.h) is f
+    with pytest.raises(ValueError, match="read-only"):
+        f.Aq[0, 0] = 7
+    fresh = cnnum.fixedpoint.fold_template(t.A, t.B, t.z, be.h, be.format)
+    assert all(np.array_equal(a, b) for a, b in zip((f.Aq, f.Bq, f.gz),
+                                                    (fresh.Aq, fresh.Bq, fresh.gz)))
+    assert f.clamped == fresh.clamped
+    others = [t.replace(z=0.5), t.replace(A=np.eye(3) * 0.5),
+              t.replace(B=[[0, 0, 0], [0, 39, 0], [0, 0, 0]])]
+    for o in others:
+        g = be._folded(o, be.h)
+        want = cnnum.fixedpoint.fold_template(o.A, o.B, o.z, be.h, be.format)
+        assert g is not f and np.array_equal(g.Aq, want.Aq) and np.array_equal(g.Bq, want.Bq)
+        assert np.array_equal(g.gz, want.gz)
+    assert be._folded(t, be.h / 2) is not f
+    assert not np.array_equal(be._folded(t, be.h / 2).Bq, f.Bq)     # (A = 1 folds to 1)
+
+
 def test_bad_input_is_refused_clearly():
     t = cnnum.library.get("LOGNOT")
     with pytest.raises(InputError, match="does not fit chip castle12's 240x320"):

@@ -140,3 +140,15 @@ def test_fixed_fast_paths_equal_the_integer_twin_under_every_plan(kind, case):
                 assert got[:2] == (done, sat), (dtype, layout, stop)
                 assert got[2] == last or np.isnan(got[2]) and np.isnan(last)
                 assert np.array_equal(x, want), (dtype, layout, stop)
+
+
+def test_band_cuts_are_numpys_linspace_truncated():
+    """The plan's row cuts (banding.cuts) are the numbers np.linspace gave before, on
+    every picture height and band count a plan can make."""
+    from cnnum.kernels.banding import cuts
+
+    for n in range(0, 2100, 7):
+        for parts in (1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 31, 32, 64):
+            want = np.linspace(0, n, parts + 1).astype(np.int64)
+            got = cuts(n, parts)
+            assert got.dtype == want.dtype and np.array_equal(got, want), (n, parts)

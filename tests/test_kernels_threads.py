@@ -34,6 +34,31 @@ def test_the_guard_can_be_turned_off(monkeypatch):
     assert config.free_threads(2, counts=(3, 1, 2)) == 2          # busy, yet both threads
 
 
+def test_a_verdict_stands_for_guard_seconds_then_the_load_is_read_again():
+    """Reading /proc costs a fifth of a short run: a verdict is reused for GUARD_SECONDS,
+    then the guard looks again (and sees the machine has become idle); our own threads
+    are read only when the machine looks busy."""
+    clock, reads, runnable, own = [100.0], [], [99], []
+    guard = config.LoadGuard(clock=lambda: clock[0], cpus=lambda: 2,
+                             running=lambda: reads.append(1) or runnable[0],
+                             own=lambda: own.append(1) or 1)
+    assert guard(2) == 1 and len(reads) == 1 and len(own) == 1       # busy
+    runnable[0] = 1
+    clock[0] += config.GUARD_SECONDS * 0.99
+    assert guard(2) == 1 and len(reads) == 1                         # the verdict stands
+    clock[0] += config.GUARD_SECONDS * 0.02
+    assert guard(2) == 2 and len(reads) == 2 and len(own) == 1       # read again: idle
+    assert guard(1) == 1 and len(reads) == 3                         # per thread count
+    assert config.free_threads(2, counts=(99, 1, 2)) == 1            # counts: never kept
+
+
+def test_an_unreadable_machine_leaves_every_thread():
+    def broken():
+        raise OSError("no /proc")
+
+    assert config.LoadGuard(running=broken)(2) == 2
+
+
 def test_own_running_tasks_sees_our_busy_threads():
     stop = threading.Event()
     a = np.random.default_rng(0).random((400, 400))

@@ -38,6 +38,9 @@ MODULES = sorted(p.stem for p in KERNELS.glob("*.py") if p.stem not in ("__init_
 ALLOWED = {
     ("analog", "NOISE_SD"): "each noise generator's normaliser: callers pass "
                             "noise * sqrt(dt) / it",
+    ("banding", "MIN_PARALLEL_CELLS"): "the picture size from which the kernels split a "
+                                       "picture among threads (the ideal backend's input "
+                                       "term follows it)",
     ("layered", "EULER"): "the method code layered.run takes",
     ("layered", "RK4"): "the method code layered.run takes",
 }

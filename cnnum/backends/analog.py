@@ -25,7 +25,7 @@ import numpy as np
 from .. import fixedpoint as fx
 from ..chips import Profile
 from ..errors import InputError, TemplateError
-from ..kernels.analog import NOISE_SD, analog_run
+from ..kernels.analog import NOISE_SD, add_input_term, analog_run, realise_taps
 from ..kernels.analog_memory import quantise, recalled, written
 from ..result import RunResult
 from ..stability import check_dt
@@ -70,6 +70,8 @@ class AnalogBackend(ChipMixin, Backend):
         self.params = dict(profile.params)
         self.dtype = np.dtype(self.params["precision"])
         self._fields: dict = {}
+        self._taps_kept: dict = {}     # see _tap_fields
+        self._parts_kept: dict = {}    # see _template_part
         self.runs = 0      # transients run so far: picks each run's noise stream
         self.writes = 0    # LAM writes so far: picks each write's error
 
@@ -163,6 +165,19 @@ class AnalogBackend(ChipMixin, Backend):
         'z' (H, W, with offsets) and 'inv_tau' (H, W), after programming and mismatch.
         ``application``: the run number whose per-application coefficient error
         (``coef_error_load``) to include; None: none (the chip's systematic template)."""
+        A, B, z, g, f, inv_tau = self._realisation(template, shape, application)
+        eff = {"A": A[:, None, None] * g["a_gain"], "B": B[:, None, None] * g["b_gain"],
+               "z": np.broadcast_to(z, shape) + f["offset"], "inv_tau": inv_tau}
+        if self.params["multiplier_offset"]:
+            eff["A"] += g["a_offset"]
+            eff["B"] += g["b_offset"]
+        return eff
+
+    def _realisation(self, template: Template, shape, application):
+        """What the per-cell template is made of: the A, B (flat, per tap position) and z
+        values with the errors shared by all cells, the taps' fields (:meth:`_tap_fields`),
+        the chip's fields and the cells' 1/tau. :meth:`effective_coefficients` and a run
+        (:meth:`_template_part`, :meth:`_prepared`) build the planes from these."""
         t = self.load(template)
         f = self.chip_fields(shape)
         p = self.params
@@ -170,17 +185,32 @@ class AnalogBackend(ChipMixin, Backend):
         A, B, z = t.A.reshape(-1), t.B.reshape(-1), t.z
         if p["coef_error_chip"] or (p["coef_error_load"] and application is not None):
             A, B, z = self._shared_errors(A, B, z, idx, f["coef_chip"], application)
-        gain = f["field"] if p["field_mismatch"] else None
-        a_gain = f["a_gain"][idx] if gain is None else f["a_gain"][idx] * gain
-        b_gain = f["b_gain"][idx] if gain is None else f["b_gain"][idx] * gain
-        eff = {"A": A[:, None, None] * a_gain, "B": B[:, None, None] * b_gain,
-               "z": np.broadcast_to(z, shape) + f["offset"], "inv_tau": f["inv_tau"]}
-        if p["multiplier_offset"]:
-            eff["A"] = eff["A"] + f["a_offset"][idx]
-            eff["B"] = eff["B"] + f["b_offset"][idx]
+        inv_tau = f["inv_tau"]
         if p["tau_loading"]:
-            eff["inv_tau"] = f["inv_tau"] / (1.0 + p["tau_loading"] * np.abs(t.A).sum())
-        return eff
+            inv_tau = f["inv_tau"] / (1.0 + p["tau_loading"] * np.abs(t.A).sum())
+        return (np.asarray(A, np.float64), np.asarray(B, np.float64), z,
+                self._tap_fields(shape, t.radius, f, idx), f, inv_tau)
+
+    def _tap_fields(self, shape, r, f, idx) -> dict:
+        """The per-cell fields of a radius-r template's taps for a picture of ``shape``:
+        'a_gain', 'b_gain' (the smooth field's gain folded in) and, with multiplier
+        offsets, 'a_offset', 'b_offset'. They change with the shape and radius only, so
+        they are remembered (picking and multiplying them was a third of a 128^2 run's
+        fixed cost; benchmarks/bench_run_cost.py). Read-only."""
+        key = (tuple(shape), r)
+        kept = self._taps_kept.get(key)
+        if kept is None:
+            gain = f["field"] if self.params["field_mismatch"] else None
+            kept = {"a_gain": f["a_gain"][idx] if gain is None else f["a_gain"][idx] * gain,
+                    "b_gain": f["b_gain"][idx] if gain is None else f["b_gain"][idx] * gain}
+            if self.params["multiplier_offset"]:
+                kept.update(a_offset=f["a_offset"][idx], b_offset=f["b_offset"][idx])
+            for v in kept.values():
+                v.setflags(write=False)
+            if len(self._taps_kept) >= 4:
+                self._taps_kept.pop(next(iter(self._taps_kept)))
+            self._taps_kept[key] = kept
+        return kept
 
     def _shared_errors(self, A, B, z, idx, chip, application):
         """A, B, z with the errors shared by all cells: the chip's (frozen, one per
@@ -219,22 +249,63 @@ class AnalogBackend(ChipMixin, Backend):
         self.check_shape(shape)
         ft = self.dtype.type
         r = template.radius
-        eff = self.effective_coefficients(template, shape, application=self.runs)
-        h, w = shape
-        g = eff["z"].copy()
-        upad = padded(u, r, template.boundary, template.boundary.value)
+        B, z, taps, coef, inv_tau, fields = self._template_part(template, shape)
+        g = np.array(z, dtype=np.float64)       # a fresh copy: the sums go into it
         every = self.multiplier_offsets
-        for t, (di, dj) in enumerate(np.ndindex(2 * r + 1, 2 * r + 1)):
-            if template.B[di, dj] != 0 or every:
-                g += eff["B"][t] * upad[di:di + h, dj:dj + w]
-        live = [t for t, v in enumerate(template.A.reshape(-1)) if v != 0 or every]
-        taps = np.array([divmod(t, 2 * r + 1) for t in live], dtype=np.int64).reshape(-1, 2)
-        coef = np.ascontiguousarray(eff["A"][live], dtype=ft)
+        used = np.array([t for t, v in enumerate(template.B.reshape(-1)) if v != 0 or every],
+                        dtype=np.int64)
+        if used.size:
+            add_input_term(g, B, fields["b_gain"], fields.get("b_offset", fields["b_gain"]),
+                           used, 2 * r + 1, padded(u, r, template.boundary,
+                                                   template.boundary.value), every)
         nsteps, dt = self.plan_steps(t_end, dt)
         check_dt(template.A, dt, "euler", f"template {template.name}")
-        return dict(g=g.astype(ft), coef=coef, taps=taps, inv_tau=eff["inv_tau"].astype(ft),
-                    dt=dt, nsteps=nsteps,
+        return dict(g=g.astype(ft), coef=coef, taps=taps, inv_tau=inv_tau, dt=dt,
+                    nsteps=nsteps,
                     amp=self.params["noise"] * np.sqrt(dt) / NOISE_SD[self.noise_generator])
+
+    # What one template's runs share, remembered up to this many bytes (see
+    # _template_part): 2 MB for a dense 3x3 on the 128x128 array.
+    PARTS_BYTES = 64 << 20
+
+    def _template_part(self, template: Template, shape):
+        """(the B values with their shared errors, the cells' z with their offsets, the
+        live A taps, the kernel's per-cell A of those taps and 1/tau in the run's dtype,
+        the taps' fields) of a loaded template on a picture of ``shape``: what its runs
+        share but the input. Without a per-application coefficient error
+        (``coef_error_load``) every run of a template realises the same coefficients, so
+        they are remembered (computing them was 80 % of a 128^2 application's fixed cost;
+        benchmarks/bench_run_cost.py); read-only, since the runs share them. A bias map
+        is not remembered."""
+        remember = not self.params["coef_error_load"] and np.ndim(template.z) == 0
+        if remember:
+            key = (template.radius, template.A.tobytes(), template.B.tobytes(),
+                   float(template.z), tuple(shape))
+            kept = self._parts_kept.get(key)
+            if kept is not None:
+                return kept[0]
+        r = template.radius
+        every = self.multiplier_offsets
+        A, B, z, fields, f, inv_tau = self._realisation(template, shape, self.runs)
+        live = [t for t, v in enumerate(template.A.reshape(-1)) if v != 0 or every]
+        taps = np.array([divmod(t, 2 * r + 1) for t in live], dtype=np.int64).reshape(-1, 2)
+        coef = np.empty((len(live), *shape), dtype=self.dtype)
+        realise_taps(coef, A, fields["a_gain"], fields.get("a_offset", fields["a_gain"]),
+                     np.array(live, dtype=np.int64), every)
+        z = np.broadcast_to(z, shape) + f["offset"]
+        B = np.array(B, dtype=np.float64)       # (a copy: it may be the template's own B)
+        part = (B, z, taps, coef, inv_tau.astype(self.dtype), fields)
+        if remember:
+            arrays = [B, z, taps, coef, part[4]]
+            for a in arrays:
+                a.setflags(write=False)
+            size = sum(a.nbytes for a in arrays)
+            while self._parts_kept and sum(v[1] for v in self._parts_kept.values()) + size \
+                    > self.PARTS_BYTES:
+                self._parts_kept.pop(next(iter(self._parts_kept)))     # the oldest
+            if size <= self.PARTS_BYTES:
+                self._parts_kept[key] = (part, size)
+        return part
 
     def _steps(self, template, p, x, nsteps, tol):
         """``nsteps`` sub-steps from ``x`` (updated in place) on the next run's noise."""

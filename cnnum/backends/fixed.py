@@ -46,6 +46,7 @@ class FixedBackend(ChipMixin, Backend):
         self.h = p["h"]
         self.strict = p["strict"]
         self.coef_policy = p["on_coef_overflow"]
+        self._folds: dict = {}
 
     @property
     def default_dt(self) -> float:
@@ -67,10 +68,36 @@ class FixedBackend(ChipMixin, Backend):
 
     def fold(self, template: Template, h: float, sat: fx.Saturations) -> fx.FoldedTemplate:
         """The integer template for step ``h``; coefficients that do not fit are an error
-        or (``on_coef_overflow: clamp``) clamped with a warning naming each."""
-        folded = fx.fold_template(template.A, template.B, template.z, h, self.format)
+        or (``on_coef_overflow: clamp``) clamped with a warning naming each (at every
+        application: the folding is remembered, its report is not)."""
+        folded = self._folded(template, h)
         fx.report_clamped(folded.clamped, f"template {template.name} on chip {self.name}",
                           self.coef_policy, sat, TemplateError)
+        return folded
+
+    # Folded templates remembered per backend: a program applies a few templates many
+    # times, and folding one (a dozen small numpy calls) was a sixth of a short
+    # application's fixed cost (benchmarks/bench_run_cost.py).
+    FOLDS_KEPT = 64
+
+    def _folded(self, template: Template, h: float) -> fx.FoldedTemplate:
+        """fx.fold_template of the template's A, B, z for step h, remembered for a scalar
+        z (a bias map is folded each time: its bytes would be the key). The remembered
+        arrays are read-only, since every application shares them."""
+        z = np.asarray(template.z)
+        if z.ndim:
+            return fx.fold_template(template.A, template.B, template.z, h, self.format)
+        A, B = np.asarray(template.A, np.float64), np.asarray(template.B, np.float64)
+        key = (A.shape, A.tobytes(), B.shape, B.tobytes(), float(z), float(h))
+        folded = self._folds.get(key)
+        if folded is None:
+            folded = fx.fold_template(A, B, template.z, h, self.format)
+            for a in (folded.Aq, folded.Bq, folded.gz):
+                if isinstance(a, np.ndarray):
+                    a.flags.writeable = False
+            if len(self._folds) >= self.FOLDS_KEPT:
+                self._folds.pop(next(iter(self._folds)))      # the oldest
+            self._folds[key] = folded
         return folded
 
     def _prepared(self, template, u, x0, dt, method):

@@ -7,6 +7,7 @@ import numpy as np
 from ..dtypes import DTYPES
 from ..errors import InputError
 from ..kernels import layered, planar
+from ..kernels.banding import MIN_PARALLEL_CELLS
 from ..kernels.config import threads
 from ..result import RunResult
 from ..stability import check_dt
@@ -46,9 +47,11 @@ class IdealBackend(Backend):
         r = template.radius
         fsr = template.model == "fsr"
         g = np.empty(x0.shape, dtype=ft)
-        # The same sums either way; the threaded one only where threads are to be had
-        # (under kernels.config.one_thread it is neither run nor compiled).
-        correlate = planar.correlate_into if threads() > 1 else planar.correlate_into_serial
+        # The same sums either way; the threaded one only on pictures the kernels split
+        # and where threads are to be had (under kernels.config.one_thread it is neither
+        # run nor compiled).
+        split = x0.size >= MIN_PARALLEL_CELLS and threads() > 1
+        correlate = planar.correlate_into if split else planar.correlate_into_serial
         correlate(g, padded(u, r, template.boundary, ft, False), template.B.astype(ft), r,
                   False)
         g += np.asarray(template.z, dtype=ft)

@@ -38,7 +38,7 @@ import numpy as np
 from .banding import banded_run, buffers, chip_driver, given, laid_out, plan, wrap
 from .config import jit
 
-__all__ = ["analog_run"]
+__all__ = ["add_input_term", "analog_run", "realise_taps"]
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -261,6 +261,47 @@ def rail(v, x, level, slope):
 
 
 ANALOG_ROWS = chip_driver("analog", _analog_rows)   # the driver's copy for these rows
+
+
+# --- a run's per-cell coefficients, from the chip's fields --------------------------------
+# The backend's effective_coefficients builds them with numpy, a pass per operation over
+# every tap's plane; these build what a run needs in one pass per tap, with the same
+# float64 operations in the same order (no fastmath, so no fused multiply-adds): equal bit
+# for bit (tests/test_backend_analog.py).
+
+@jit()
+def realise_taps(out, values, gain, offset, live, with_offset):
+    """out[k] = values[t] * gain[t] (+ offset[t]) for t = live[k], cell by cell in float64,
+    stored in out's dtype: the per-cell A of the live taps."""
+    for k in range(live.shape[0]):
+        t = live[k]
+        v, gt, ot, o = values[t], gain[t], offset[t], out[k]
+        for i in range(o.shape[0]):
+            if with_offset:
+                for j in range(o.shape[1]):
+                    o[i, j] = v * gt[i, j] + ot[i, j]
+            else:
+                for j in range(o.shape[1]):
+                    o[i, j] = v * gt[i, j]
+
+
+@jit()
+def add_input_term(g, values, gain, offset, used, k, upad, with_offset):
+    """g += (values[t] * gain[t] (+ offset[t])) * u shifted to tap t, for the taps ``used``
+    in turn (tap t of a k x k template reads upad[i + t // k, j + t % k]): B (*) u."""
+    h, w = g.shape
+    for n in range(used.shape[0]):
+        t = used[n]
+        di, dj = t // k, t % k
+        v, gt, ot = values[t], gain[t], offset[t]
+        for i in range(h):
+            ur = upad[i + di]
+            if with_offset:
+                for j in range(w):
+                    g[i, j] += (v * gt[i, j] + ot[i, j]) * ur[j + dj]
+            else:
+                for j in range(w):
+                    g[i, j] += (v * gt[i, j]) * ur[j + dj]
 
 
 def analog_run(x, g, coef, taps, inv_tau, dt, noise_amp, key, r, kind, value, nsteps, tol,

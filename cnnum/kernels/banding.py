@@ -383,7 +383,7 @@ def banded_run(user, x, params, r, kind, value, layout, nsteps, tol, scratch, un
     nb = bands.shape[0] - 1
     nw = max(1, min(workers, nb))
     groups = (np.array([0, nb], dtype=np.int64) if nw == 1
-              else np.linspace(0, nb, nw + 1).astype(np.int64))
+              else cuts(nb, nw))
     run = user.run_serial if nw == 1 else user.run_parallel
     X, Ya, Yb, acc, mx, counts, done_t = scratch
     return run(x, params, r, r if c0 is None else c0, kind, value, bands, groups, kmax,
@@ -419,7 +419,7 @@ def plan(h, w, r, nsteps, track, workers=None, *, kmax=KMAX, rows_per_thread=16,
     if r == 0 and local:
         nb = max(1, min(workers, h))
         k = KMAX if track else KMAX_WHOLE     # KMAX: a stop is found within a few steps
-        return np.linspace(0, h, nb + 1).astype(np.int64), min(k, nsteps), False, nb
+        return cuts(h, nb), min(k, nsteps), False, nb
     if h * w < MIN_PARALLEL_CELLS or h < rows_per_thread * workers:
         workers = 1
     rows_fit = max(8, CACHE_BYTES // row_bytes) if row_bytes else 1 << 62
@@ -430,7 +430,14 @@ def plan(h, w, r, nsteps, track, workers=None, *, kmax=KMAX, rows_per_thread=16,
         nb *= 2
     band = (h + nb - 1) // nb
     k = max(1, min(kmax, band // (4 * r), nsteps))
-    return np.linspace(0, h, nb + 1).astype(np.int64), k, False, workers
+    return cuts(h, nb), k, False, workers
+
+
+def cuts(n, parts):
+    """``np.linspace(0, n, parts + 1).astype(np.int64)``, the same numbers (numpy's
+    i * (n / parts), truncated, and n last) without its 20 us a call."""
+    step = n / parts
+    return np.array([int(i * step) for i in range(parts)] + [n], dtype=np.int64)
 
 
 def given(layout):

@@ -153,6 +153,12 @@ def pjit(**options):
     return jit(parallel=True, **options)
 
 
+# How long a verdict of free_threads stands (seconds). Reading /proc costs 0.1-0.15 ms
+# (benchmarks/bench_run_cost.py), a fifth of a short template application on a 128^2
+# picture; the load does not change that fast, and a stale verdict costs speed only.
+GUARD_SECONDS = 0.05
+
+
 def free_threads(threads: int, counts=None) -> int:
     """How many of ``threads`` are worth using for a parallel launch right now.
 
@@ -162,23 +168,51 @@ def free_threads(threads: int, counts=None) -> int:
     the runnable tasks of the machine (/proc/loadavg) less this process's own: our OpenMP
     workers spin between launches and are runnable, and counting them as other processes
     made a loop of launches run on one thread on an idle machine (issue 14). Results
-    never depend on this, only speed. ``CNNUM_LOAD_CHECK=0`` turns the check off.
-    ``counts``: (runnable tasks, ours, cpus) instead of reading them (tests).
+    never depend on this, only speed. A verdict is reused for GUARD_SECONDS
+    (:class:`LoadGuard`). ``CNNUM_LOAD_CHECK=0`` turns the check off. ``counts``:
+    (runnable tasks, ours, cpus) instead of reading them (tests; never kept).
     """
     if os.environ.get("CNNUM_LOAD_CHECK", "1") == "0":
         return threads
-    try:
-        if counts is not None:
-            running, own, cpus = counts
-        else:
-            running, own, cpus = running_tasks(), None, len(os.sched_getaffinity(0))
-        if threads_to_use(threads, cpus, running - 1) < threads:
-            # busy, or only our own threads are: ask which (a few /proc reads more)
-            own = own_running_tasks() if own is None else own
-            return threads_to_use(threads, cpus, running - own)
-    except (OSError, ValueError, IndexError, AttributeError):
-        return threads
+    if counts is not None:
+        running, own, cpus = counts
+        return _verdict(threads, running, lambda: own, cpus)
+    return _GUARD(threads)
+
+
+def _verdict(threads: int, running: int, own, cpus: int) -> int:
+    """The threads a launch takes with ``running`` runnable tasks on ``cpus``; ``own()``
+    (our runnable threads) is asked only when the machine looks busy."""
+    if threads_to_use(threads, cpus, running - 1) < threads:
+        # busy, or only our own threads are: ask which (a few /proc reads more)
+        return threads_to_use(threads, cpus, running - own())
     return threads
+
+
+class LoadGuard:
+    """free_threads' verdicts from the machine's counts, each kept for ``seconds``
+    (``clock``, ``running``, ``own``, ``cpus``: where the time and the counts come
+    from)."""
+
+    def __init__(self, seconds=GUARD_SECONDS, clock=time.monotonic, running=None,
+                 own=None, cpus=None):
+        self.seconds, self.clock = seconds, clock
+        self.running = running or running_tasks
+        self.own = own or own_running_tasks
+        self.cpus = cpus or (lambda: len(os.sched_getaffinity(0)))
+        self.kept: dict[int, tuple[float, int]] = {}   # threads -> (valid until, verdict)
+
+    def __call__(self, threads: int) -> int:
+        now = self.clock()
+        kept = self.kept.get(threads)
+        if kept is not None and now < kept[0]:
+            return kept[1]
+        try:
+            verdict = _verdict(threads, self.running(), self.own, self.cpus())
+        except (OSError, ValueError, IndexError, AttributeError):
+            verdict = threads
+        self.kept[threads] = (now + self.seconds, verdict)
+        return verdict
 
 
 def threads_to_use(threads: int, cpus: int, others: int) -> int:
@@ -204,6 +238,9 @@ def own_running_tasks() -> int:
             continue
         n += stat[stat.rindex(b")") + 2:stat.rindex(b")") + 3] == b"R"
     return max(n, 1)
+
+
+_GUARD = LoadGuard(running=lambda: running_tasks(), own=lambda: own_running_tasks())
 
 
 def threads() -> int:

@@ -131,14 +131,22 @@ def store_constant(g, fmt: FixedFormat) -> tuple[np.ndarray, int]:
     return (np.clip(word, lo, hi) if n else word) << shift, n
 
 
-def quantize_state(v, fmt: FixedFormat) -> np.ndarray:
+def quantize_state(v, fmt: FixedFormat, dtype=np.int64) -> np.ndarray:
     """q(v): a state, input or boundary value on the state grid (clamped to +-1, not a
-    saturation: FSR states live in [-1, 1])."""
-    q = to_fixed(v, fmt.Fs)
-    if isinstance(q, np.ndarray):
-        # A fresh array: clamped in place (a picture's run prepares several of these).
-        return np.minimum(np.maximum(q, -fmt.one, out=q), fmt.one, out=q)
-    return np.clip(q, -fmt.one, fmt.one)
+    saturation: FSR states live in [-1, 1]), as int64 or, for the float kernels, as
+    ``dtype`` (the same integers). The rounding of :func:`to_fixed`; clamped before the
+    conversion, which gives the same integers for every value whose rounding fits int64
+    (a run's pictures are checked to lie in [-1, 1]), in fewer passes."""
+    one = fmt.one
+    if np.ndim(v) == 0:
+        # a boundary value: Python arithmetic, not numpy's scalar paths (microseconds)
+        q = float(np.rint(float(v) * float(1 << fmt.Fs)))
+        return np.int64(min(max(q, -one), one)) if dtype is np.int64 else dtype(
+            min(max(q, -one), one))
+    t = np.multiply(v, float(1 << fmt.Fs), dtype=np.float64)
+    np.rint(t, out=t)
+    np.minimum(np.maximum(t, -one, out=t), one, out=t)
+    return t.astype(dtype, order="C")
 
 
 def from_state(xq, fmt: FixedFormat) -> np.ndarray:

@@ -355,7 +355,9 @@ def test_remembered_template_coefficients_change_no_run(chip):
     the same ones (no coef_error_load: v1-v3; AnalogBackend._template_part): a sequence of
     applications, templates repeated and interleaved, gives the states of a chip that
     remembers nothing, bit for bit, noise included; v4 (a fresh error per application)
-    remembers nothing. The remembered arrays are read-only."""
+    remembers nothing. What a run reads is left as it was (B and z are read-only; the
+    kernel's arrays are not, so that it compiles once, and equal a fresh computation).
+    """
     rng = np.random.default_rng(11)
     shape = (24, 20)
     u = rng.uniform(-1, 1, shape)
@@ -374,10 +376,11 @@ def test_remembered_template_coefficients_change_no_run(chip):
     if chip == "ace16k@3":
         assert len(kept._parts_kept) == 4
         B, z, taps, coef, inv_tau, _ = kept._template_part(kept.load(dense), shape)
-        assert not any(a.flags.writeable for a in (B, z, taps, coef, inv_tau))
-        with pytest.raises(ValueError):
-            coef[0, 0, 0] = 1.0
+        assert not B.flags.writeable and not z.flags.writeable
         assert not np.shares_memory(B, dense.B)     # a copy, not the template's own B
+        fresh = forgetful._template_part(forgetful.load(dense), shape)      # never written
+        assert all(a.tobytes() == b.tobytes() for a, b in zip((B, z, taps, coef, inv_tau),
+                                                              fresh[:5]))
     else:
         assert not kept._parts_kept
 

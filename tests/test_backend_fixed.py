@@ -348,3 +348,27 @@ def test_kernel_matches_its_integer_twin(kind, arithmetic, r, dtype):
         assert np.array_equal(x, want)
         assert got[:2] == (done, sat) and (got[2] == last or np.isnan(got[2]) and np.isnan(last))
         assert done == {0.0: 6, 2.0**30: 1}.get(stop_below, done)
+
+
+def test_quantize_state_is_the_rounding_then_the_clamp_in_every_type():
+    """fixedpoint.quantize_state (clamped before its conversion, in place) gives the
+    integers of to_fixed then the clamp to +-one, for arrays, views and scalars, ties
+    (rounded half to even) and values at and past +-1, as int64 or float registers."""
+    from cnnum import fixedpoint as fx
+
+    fmt = castle().format
+    rng = np.random.default_rng(5)
+    s = float(1 << fmt.Fs)
+    ties = (rng.integers(-2 * fmt.one, 2 * fmt.one, 500) + 0.5) / s
+    v = np.concatenate([rng.uniform(-1.2, 1.2, 2000), ties, [-1.0, 1.0, 0.0, -0.0, 1.0 - 0.5 / s,
+                                                            -1.0 + 0.5 / s, 1.5, -1.5]])
+    want = np.clip(fx.to_fixed(v, fmt.Fs), -fmt.one, fmt.one)
+    pic = v[:2500].reshape(50, 50)
+    for dtype in (np.int64, np.float32, np.float64):
+        got = fx.quantize_state(v, fmt, dtype)
+        assert got.dtype == dtype and np.array_equal(got, want.astype(dtype))
+        view = fx.quantize_state(pic.T, fmt, dtype)             # a non-contiguous picture
+        assert view.flags.c_contiguous and np.array_equal(view, want[:2500].reshape(50, 50).T)
+    for x in v[::97]:
+        q = fx.quantize_state(float(x), fmt)
+        assert type(q) is np.int64 and q == np.clip(fx.to_fixed(x, fmt.Fs), -fmt.one, fmt.one)

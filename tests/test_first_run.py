@@ -137,3 +137,51 @@ def test_one_thread_restores_the_thread_count():
     with config.one_thread():
         assert numba.get_num_threads() == 1
     assert numba.get_num_threads() == before
+
+
+def test_runs_pass_no_read_only_array_to_a_compiled_kernel(tmp_path):
+    """numba compiles a kernel again for a read-only array: the backends' remembered
+    templates and coefficients (shared by runs) must reach the kernels writable, so a
+    run on each backend, small and large pictures, dense and sparse templates, first and
+    repeated (the remembered path), compiles nothing twice. Only the coefficient
+    builders (kernels.analog.realise_taps, add_input_term) take the chip's read-only
+    fields, always."""
+    code = """
+        import numba, numpy as np, pkgutil, importlib
+        from numba.core import types
+        from numba.core.dispatcher import Dispatcher
+        import cnnum, cnnum.kernels
+        from cnnum import backends
+
+        rng = np.random.default_rng(0)
+        dense = cnnum.Template(A=rng.uniform(-.2, .2, (3, 3)), B=0.5, z=0.1, name="D")
+        for chip in ("ideal", "castle12@1", "ace16k@3", "ace16k@4"):
+            be = backends.get(chip, seed=1)
+            for n in (12, 96):
+                u = rng.uniform(-1, 1, (n, n))
+                for t in (dense, cnnum.library.get("HOLE"), cnnum.library.get("EDGE"),
+                          dense):
+                    be.run(t, u, u, t_end=1.0)
+
+        def read_only(ty):
+            if isinstance(ty, types.Array):
+                return not ty.mutable
+            if isinstance(ty, types.BaseTuple):
+                return any(read_only(t) for t in ty.types)
+            return False
+
+        found = set()
+        for info in pkgutil.iter_modules(cnnum.kernels.__path__):
+            mod = importlib.import_module(f"cnnum.kernels.{info.name}")
+            for name, obj in vars(mod).items():
+                for d in (obj if isinstance(obj, tuple) else (obj,)):
+                    if isinstance(d, Dispatcher) and name not in (
+                            "realise_taps", "add_input_term"):
+                        for sig in d.signatures:
+                            if any(read_only(t) for t in sig):
+                                found.add(f"{info.name}.{name}")
+        print(sorted(found))
+        """
+    out = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
+                         text=True, cwd=tmp_path, check=True)
+    assert out.stdout.strip() == "[]", out.stdout

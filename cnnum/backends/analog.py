@@ -275,8 +275,8 @@ class AnalogBackend(ChipMixin, Backend):
         share but the input. Without a per-application coefficient error
         (``coef_error_load``) every run of a template realises the same coefficients, so
         they are remembered (computing them was 80 % of a 128^2 application's fixed cost;
-        benchmarks/bench_run_cost.py); read-only, since the runs share them. A bias map
-        is not remembered."""
+        benchmarks/bench_run_cost.py): shared, never written. A bias map is not
+        remembered."""
         remember = not self.params["coef_error_load"] and np.ndim(template.z) == 0
         if remember:
             key = (template.radius, template.A.tobytes(), template.B.tobytes(),
@@ -290,15 +290,21 @@ class AnalogBackend(ChipMixin, Backend):
         live = [t for t, v in enumerate(template.A.reshape(-1)) if v != 0 or every]
         taps = np.array([divmod(t, 2 * r + 1) for t in live], dtype=np.int64).reshape(-1, 2)
         coef = np.empty((len(live), *shape), dtype=self.dtype)
+        # (A and B copied: they may be the template's own, read-only, arrays; the kernels
+        # get read-only values always, like the fields, so each compiles once)
+        A, B = np.array(A, dtype=np.float64), np.array(B, dtype=np.float64)
+        A.setflags(write=False)
+        B.setflags(write=False)
         realise_taps(coef, A, fields["a_gain"], fields.get("a_offset", fields["a_gain"]),
                      np.array(live, dtype=np.int64), every)
         z = np.broadcast_to(z, shape) + f["offset"]
-        B = np.array(B, dtype=np.float64)       # (a copy: it may be the template's own B)
         part = (B, z, taps, coef, inv_tau.astype(self.dtype), fields)
         if remember:
+            # Shared by the template's runs: z read-only; taps, coef and 1/tau go to the
+            # picture kernel, which never writes them, and stay writable (a read-only
+            # array would compile it a second time).
+            z.setflags(write=False)
             arrays = [B, z, taps, coef, part[4]]
-            for a in arrays:
-                a.setflags(write=False)
             size = sum(a.nbytes for a in arrays)
             while self._parts_kept and sum(v[1] for v in self._parts_kept.values()) + size \
                     > self.PARTS_BYTES:

@@ -124,7 +124,7 @@ class FixedBackend(ChipMixin, Backend):
                  + half)
         dtype = None if self.arithmetic == "int" else exact_dtype(bound)
         self.last_arithmetic = "int" if dtype is None else "float"
-        x = np.ascontiguousarray(fx.quantize_state(x0, fmt), dtype=dtype or np.int64)
+        x = fx.quantize_state(x0, fmt, dtype or np.int64)
         return h, sat, folded, bq, g, half, x
 
     def _steps(self, template, prepared, x, nsteps, stop_below):
@@ -179,12 +179,15 @@ class FixedBackend(ChipMixin, Backend):
         """g = Bq (*) uq + gz in int64, once per run."""
         h, w = uq.shape
         taps = [(di, dj, int(c)) for (di, dj), c in np.ndenumerate(folded.Bq) if c]
+        if len(taps) == 1 and taps[0][:2] == (r, r):
+            # A centre-only B (most templates): no padded copy of the picture, and one
+            # product pass (integers: exact in any order).
+            g = np.multiply(uq, taps[0][2], dtype=np.int64)
+            g += folded.gz
+            return g
         g = np.empty((h, w), dtype=np.int64)
         g[...] = folded.gz
-        if all(di == dj == r for di, dj, _ in taps):
-            # A centre-only B (most templates) needs no padded copy of the picture.
-            for _, _, c in taps:
-                g += c * uq
+        if not taps:
             return g
         upad = padded(uq, r, boundary, bq)
         for di, dj, c in taps:

@@ -456,14 +456,28 @@ def aligned_zeros(shape, dtype, align=64):
     return buf[off:off + n].reshape(shape)
 
 
+_EFFECTIVE: dict = {}   # (dtype, shape, bytes) -> (reach, read-only block): see effective
+
+
 def effective(A):
     """(the radius a (2R+1)^2 template actually reaches, its matching centre block): zero
     outer rings multiply frame cells by zero, so dropping them changes no result, and a
-    centre-only template (radius 0) couples no cells."""
-    r = A.shape[0] // 2
-    nz = np.argwhere(A != 0)
-    reach = int(np.max(np.abs(nz - r))) if nz.size else 0
-    return reach, np.ascontiguousarray(A[r - reach:r + reach + 1, r - reach:r + reach + 1])
+    centre-only template (radius 0) couples no cells. Remembered for the last templates
+    (a run asks once; numpy's argwhere and friends cost 20 us); each call gets a copy of
+    the block of its own (writable: a read-only array would compile the kernels it is
+    passed to a second time), never a view of the caller's array."""
+    key = (A.dtype.str, A.shape, A.tobytes())
+    hit = _EFFECTIVE.get(key)
+    if hit is None:
+        r = A.shape[0] // 2
+        nz = np.argwhere(A != 0)
+        reach = int(np.max(np.abs(nz - r))) if nz.size else 0
+        block = np.array(A[r - reach:r + reach + 1, r - reach:r + reach + 1], order="C")
+        block.setflags(write=False)
+        if len(_EFFECTIVE) >= 64:
+            _EFFECTIVE.pop(next(iter(_EFFECTIVE)))
+        hit = _EFFECTIVE[key] = (reach, block)
+    return hit[0], hit[1].copy()
 
 
 def laid_out(a, hh, kind, c0, wp, dtype=None):

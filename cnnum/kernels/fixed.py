@@ -283,7 +283,9 @@ def fixed_run(x, g, Aq, r, Ft, half, one, acc_lo, acc_hi, kind, bvalue, nsteps, 
     # (the float kernel's accumulator scratch: blocks of the flat step, FLAT_BLOCK cells)
     scratch = buffers(h, w, r, layout, x.dtype, flat_acc=arithmetic != "int", local=local)
     if arithmetic == "int":
-        params = (g, Aq, r, Ft, half, one, acc_lo, acc_hi)
+        # (a copy: a backend's folded templates are shared and read-only, and a read-only
+        # array would compile the kernel a second time)
+        params = (g, np.array(Aq, dtype=np.int64), r, Ft, half, one, acc_lo, acc_hi)
         user = INT_ROWS
         value = np.int64(bvalue)
     else:

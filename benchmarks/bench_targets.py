@@ -19,6 +19,15 @@ Rows (G = giga cell-steps per second, best of alternating timings, load printed)
 - a radius-2 (5x5) dense template against the 3x3 one on the ideal kernel, per tap: a
   kernel that unrolls r = 2 like r = 1 costs about 25/9 of the 3x3 step.
 Each target row says met or not met; nothing here is a constant but the targets.
+
+Each row also gets its kernel's ceiling on this machine, measured in the same run: the
+kernel stepping one thread's share of the picture (its top rows / threads) as one band
+on one thread (no halo rows recomputed, no parallel launches, no per-run set-up) times
+the threads, i.e. what a perfect split over the threads would reach with this arithmetic
+(``ceiling_G``; the two cores run two such processes side by side at the speed of one,
+measured). A target above it is out of reach of any driver: only other arithmetic could
+meet it (for the float kernels the fma order is fixed by the recorded answers; the
+analog noise generator by the profiles).
 """
 
 from __future__ import annotations
@@ -27,6 +36,7 @@ import argparse
 import json
 import os
 import sys
+import time
 from pathlib import Path
 
 import numba
@@ -37,6 +47,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_backends import bench_case  # noqa: E402
 from bench_core import TEMPLATES, _case, _time_pair, reference_run  # noqa: E402
 
+import cnnum  # noqa: E402
+from cnnum import backends  # noqa: E402
 from cnnum.kernels import planar  # noqa: E402
 from cnnum.kernels.config import ZERO_FLUX  # noqa: E402
 
@@ -146,6 +158,92 @@ def ideal_row(dtype, scipy_target, reps, target):
             | {"x_scipy": scipy_target}}
 
 
+def _best_seconds(fn, reps):
+    fn()
+    best = float("inf")
+    for _ in range(reps):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
+def ideal_ceiling(dtype, reps) -> float:
+    """G cell-steps/s of the ideal kernel on one thread's share of the 256x256 picture
+    (its top 256 / threads rows) as one band (no halo, no launches), times the threads."""
+    n, nk, threads = 256, 600, numba.get_num_threads()
+    h = n // threads
+    A = TEMPLATES["dense"].astype(dtype)
+    x0, g = _case(n, dtype)
+    x0, g = np.ascontiguousarray(x0[:h]), np.ascontiguousarray(g[:h])
+    x = x0.copy()
+
+    def one_band():
+        x[:] = x0
+        planar.euler_run(x, g, A, DT, nk, False, ZERO_FLUX, 0.0, 0.0,
+                         plan=(np.array([0, h]), 256, True, 1))
+
+    return h * n * nk / _best_seconds(one_band, reps) / 1e9 * threads
+
+
+def chip_ceiling(chip, overrides, shape, name, reps) -> float:
+    """The same for a chip backend's picture kernel: its arguments taken from one
+    backend.run, then the kernel alone on one band and one thread, times the threads."""
+    from cnnum.backends import analog as ba
+    from cnnum.backends import fixed as bf
+
+    backend = backends.get(chip, seed=0, overrides=overrides)
+    module, attr = (bf, "fixed_run") if backend.kind == "fixed" else (ba, "analog_run")
+    kernel, seen = getattr(module, attr), {}
+
+    def recording(*args, **kwargs):
+        seen["call"] = (args, kwargs)
+        return kernel(*args, **kwargs)
+
+    rng = np.random.default_rng(0)
+    template = cnnum.Template(A=TEMPLATES[name], B=0.5, z=0.1, boundary="zero-flux",
+                              model="fsr", name=name)
+    setattr(module, attr, recording)
+    try:
+        backend.run(template, rng.uniform(-1, 1, shape), rng.uniform(-1, 1, shape),
+                    t_end=300 * backend.default_dt)
+    finally:
+        setattr(module, attr, kernel)
+    threads = numba.get_num_threads()
+    h = shape[0] // threads
+
+    def share(a):      # one thread's top rows of each per-cell array
+        if isinstance(a, np.ndarray) and a.shape[-2:] == tuple(shape):
+            return np.ascontiguousarray(a[..., :h, :])
+        return a
+
+    args, kwargs = seen["call"]
+    args = [share(a) for a in args]
+    kwargs = {k: share(v) for k, v in kwargs.items()} | {
+        "layout": (np.array([0, h]), 256, True)}
+    x0, nsteps = args[0].copy(), args[11]
+
+    def one_band():
+        args[0][:] = x0
+        kernel(*args, **kwargs)
+
+    return h * shape[1] * nsteps / _best_seconds(one_band, reps) / 1e9 * threads
+
+
+def ceiling_verdicts(row) -> list[str]:
+    """Which of a row's targets need more than its kernel's ceiling."""
+    if "ceiling_G" not in row:
+        return []
+    need = {"x_plain": row.get("plain_numba_G"), "x_scipy": row.get("scipy_G"), "G": 1.0}
+    out = []
+    for key, want in row["targets"].items():
+        if key in need and need[key]:
+            g = want * need[key]
+            out.append(f"{key} needs {g:.2f} G, the ceiling is {row['ceiling_G']:.2f} G: "
+                       + ("within it" if g <= row["ceiling_G"] else "ABOVE it"))
+    return out
+
+
 def radius_row(reps, target):
     n = 256
     rng = np.random.default_rng(1)
@@ -184,7 +282,8 @@ def chip_rows(reps, seconds):
             ("castle12@1", None, (240, 320), "EDGE", 4.0)):
         r = bench_case(chip, overrides, shape, name, target, reps, seconds)
         rows.append({"row": f"{r['chip']} {name} {shape[0]}x{shape[1]}", "G": r["chip_Gcs"],
-                     "targets": {} if target is None else {"G": target}})
+                     "targets": {} if target is None else {"G": target},
+                     "ceiling_G": chip_ceiling(chip, overrides, shape, name, reps)})
     return rows
 
 
@@ -222,11 +321,16 @@ def main(argv=None):
           f"{rates['sgemm_1024'] / 1e9:.1f}, numba loop {rates['numba_loop'] / 1e9:.1f}): a 3x3 "
           f"cell-step (9 multiply-adds) could reach {peak / 9e9:.1f} G cell-steps/s")
     rows = ideal_rows(reps, target) + [radius_row(reps, target)] + chip_rows(reps, target)
+    for row in rows[:2]:
+        row["ceiling_G"] = ideal_ceiling(np.float32 if "float32" in row["row"] else np.float64,
+                                         reps)
     for row in rows:
         if row["row"].startswith("ideal float32 3x3"):
             row["peak_fraction"] = row["G"] / (peak / 9e9)
         extra = f", {row['peak_fraction']:.0%} of the FMA peak" if "peak_fraction" in row else ""
         print(f"{row['row']}: {row['G']:.2f} G{extra}; " + "; ".join(verdicts(row)))
+        for line in ceiling_verdicts(row):
+            print(f"    {line}")
     noise = noise_costs(rows)
     print(f"the noise's cost per cell-step of an ace16k@3 run (its time less the noiseless "
           f"run's): splitmix64 {noise['splitmix64_ns']:.2f} ns, hash32 "

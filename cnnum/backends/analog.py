@@ -173,12 +173,14 @@ class AnalogBackend(ChipMixin, Backend):
             eff["B"] += g["b_offset"]
         return eff
 
-    def _realisation(self, template: Template, shape, application):
+    def _realisation(self, template: Template, shape, application, loaded=False):
         """What the per-cell template is made of: the A, B (flat, per tap position) and z
         values with the errors shared by all cells, the taps' fields (:meth:`_tap_fields`),
         the chip's fields and the cells' 1/tau. :meth:`effective_coefficients` and a run
-        (:meth:`_template_part`, :meth:`_prepared`) build the planes from these."""
-        t = self.load(template)
+        (:meth:`_template_part`, :meth:`_prepared`) build the planes from these.
+        ``loaded``: the template is the chip's own already (:meth:`load`, which a run's
+        caller has done)."""
+        t = template if loaded else self.load(template)
         f = self.chip_fields(shape)
         p = self.params
         idx = self._tap_index(t.radius)
@@ -286,7 +288,8 @@ class AnalogBackend(ChipMixin, Backend):
                 return kept[0]
         r = template.radius
         every = self.multiplier_offsets
-        A, B, z, fields, f, inv_tau = self._realisation(template, shape, self.runs)
+        A, B, z, fields, f, inv_tau = self._realisation(template, shape, self.runs,
+                                                        loaded=True)
         live = [t for t, v in enumerate(template.A.reshape(-1)) if v != 0 or every]
         taps = np.array([divmod(t, 2 * r + 1) for t in live], dtype=np.int64).reshape(-1, 2)
         coef = np.empty((len(live), *shape), dtype=self.dtype)

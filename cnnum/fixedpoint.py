@@ -131,22 +131,22 @@ def store_constant(g, fmt: FixedFormat) -> tuple[np.ndarray, int]:
     return (np.clip(word, lo, hi) if n else word) << shift, n
 
 
-def quantize_state(v, fmt: FixedFormat, dtype=np.int64) -> np.ndarray:
+def quantize_state(v, fmt: FixedFormat) -> np.ndarray:
     """q(v): a state, input or boundary value on the state grid (clamped to +-1, not a
-    saturation: FSR states live in [-1, 1]), as int64 or, for the float kernels, as
-    ``dtype`` (the same integers). The rounding of :func:`to_fixed`; clamped before the
-    conversion, which gives the same integers for every value whose rounding fits int64
-    (a run's pictures are checked to lie in [-1, 1]), in fewer passes."""
+    saturation: FSR states live in [-1, 1]), as int64. The rounding of :func:`to_fixed`;
+    clamped before the conversion, which gives the same integers for every value whose
+    rounding fits int64 (a run's pictures are checked to lie in [-1, 1]), in fewer
+    passes. (A picture's run converts with ``kernels.fixed_grid.state_codes``, the same
+    integers in one compiled pass.)"""
     one = fmt.one
     if np.ndim(v) == 0:
         # a boundary value: Python arithmetic, not numpy's scalar paths (microseconds)
         q = float(np.rint(float(v) * float(1 << fmt.Fs)))
-        return np.int64(min(max(q, -one), one)) if dtype is np.int64 else dtype(
-            min(max(q, -one), one))
+        return np.int64(min(max(q, -one), one))
     t = np.multiply(v, float(1 << fmt.Fs), dtype=np.float64)
     np.rint(t, out=t)
     np.minimum(np.maximum(t, -one, out=t), one, out=t)
-    return t.astype(dtype, order="C")
+    return t.astype(np.int64, order="C")
 
 
 def from_state(xq, fmt: FixedFormat) -> np.ndarray:

@@ -353,22 +353,29 @@ def test_kernel_matches_its_integer_twin(kind, arithmetic, r, dtype):
 def test_quantize_state_is_the_rounding_then_the_clamp_in_every_type():
     """fixedpoint.quantize_state (clamped before its conversion, in place) gives the
     integers of to_fixed then the clamp to +-one, for arrays, views and scalars, ties
-    (rounded half to even) and values at and past +-1, as int64 or float registers."""
+    (rounded half to even) and values at and past +-1; a run's pictures
+    (FixedBackend._codes, one compiled pass) the same integers in every register type,
+    with no -0 (what converting the int64 codes gave)."""
     from cnnum import fixedpoint as fx
 
-    fmt = castle().format
+    be = castle()
+    fmt = be.format
     rng = np.random.default_rng(5)
     s = float(1 << fmt.Fs)
     ties = (rng.integers(-2 * fmt.one, 2 * fmt.one, 500) + 0.5) / s
-    v = np.concatenate([rng.uniform(-1.2, 1.2, 2000), ties, [-1.0, 1.0, 0.0, -0.0, 1.0 - 0.5 / s,
-                                                            -1.0 + 0.5 / s, 1.5, -1.5]])
+    v = np.concatenate([rng.uniform(-1.2, 1.2, 1990), -rng.uniform(0, 0.4 / s, 10), ties,
+                        [-1.0, 1.0, 0.0, -0.0, 1.0 - 0.5 / s, -1.0 + 0.5 / s, 1.5, -1.5]])
     want = np.clip(fx.to_fixed(v, fmt.Fs), -fmt.one, fmt.one)
+    assert fx.quantize_state(v, fmt).dtype == np.int64
+    assert np.array_equal(fx.quantize_state(v, fmt), want)
     pic = v[:2500].reshape(50, 50)
+    view = fx.quantize_state(pic.T, fmt)                         # a non-contiguous picture
+    assert view.flags.c_contiguous and np.array_equal(view, want[:2500].reshape(50, 50).T)
     for dtype in (np.int64, np.float32, np.float64):
-        got = fx.quantize_state(v, fmt, dtype)
-        assert got.dtype == dtype and np.array_equal(got, want.astype(dtype))
-        view = fx.quantize_state(pic.T, fmt, dtype)             # a non-contiguous picture
-        assert view.flags.c_contiguous and np.array_equal(view, want[:2500].reshape(50, 50).T)
+        for p in (pic, pic.T):
+            got = be._codes(p, dtype)
+            old = np.ascontiguousarray(fx.quantize_state(p, fmt), dtype=dtype)
+            assert got.dtype == dtype and got.tobytes() == old.tobytes()
     for x in v[::97]:
         q = fx.quantize_state(float(x), fmt)
         assert type(q) is np.int64 and q == np.clip(fx.to_fixed(x, fmt.Fs), -fmt.one, fmt.one)

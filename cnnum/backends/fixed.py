@@ -14,7 +14,7 @@ from .. import fixedpoint as fx
 from ..chips import Profile
 from ..errors import StabilityError, TemplateError
 from ..kernels.fixed import fixed_run
-from ..kernels.fixed_grid import state_grid
+from ..kernels.fixed_grid import state_codes, state_grid
 from ..result import RunResult
 from ..template import Template
 from .base import Backend
@@ -113,7 +113,7 @@ class FixedBackend(ChipMixin, Backend):
         sat = fx.Saturations(strict=self.strict)
         folded = self.fold(template, h, sat)
         bq = int(fx.quantize_state(template.boundary.value, fmt))
-        g = self._input_term(folded, fx.quantize_state(u, fmt), template.radius,
+        g = self._input_term(folded, self._codes(u, np.int64), template.radius,
                              template.boundary, bq)
         g, clamped = fx.store_constant(g, fmt)
         sat.report("constant", clamped, f"template {template.name} on chip {self.name} "
@@ -124,8 +124,17 @@ class FixedBackend(ChipMixin, Backend):
                  + half)
         dtype = None if self.arithmetic == "int" else exact_dtype(bound)
         self.last_arithmetic = "int" if dtype is None else "float"
-        x = fx.quantize_state(x0, fmt, dtype or np.int64)
+        x = self._codes(x0, dtype or np.int64)
         return h, sat, folded, bq, g, half, x
+
+    def _codes(self, picture, dtype) -> np.ndarray:
+        """q(picture) on the state grid (fx.quantize_state's integers, no -0 in float
+        registers) as ``dtype``, in one compiled pass (kernels.fixed_grid.state_codes):
+        numpy's five passes were a third of a 240x320 application's fixed cost."""
+        flat = np.ascontiguousarray(picture, dtype=np.float64).reshape(-1)
+        out = np.empty(flat.size, dtype=dtype)
+        state_codes(flat, self.format.Fs, out)
+        return out.reshape(np.shape(picture))
 
     def _steps(self, template, prepared, x, nsteps, stop_below):
         """``nsteps`` steps of the chip from ``x`` (updated in place); saturations reported."""

@@ -6,6 +6,8 @@ before 2026-12-18 (which counted our own spinning OpenMP workers as other proces
 
 Ideal chip, float32, dense 3x3, 256x256, eight runs of 1,000 steps per timing; the three
 configurations alternate in each round, so they see the same load. G cell-steps/s.
+Then what one look at the machine costs (config.LoadGuard with its verdicts never kept,
+so each call reads /proc) against a kept verdict, best of repeated loops of calls.
 """
 
 from __future__ import annotations
@@ -64,6 +66,19 @@ def main(argv=None) -> int:
     for mode, v in res.items():
         print(f"{mode:>10}: " + " ".join(f"{x:.2f}" for x in v) + " G cell-steps/s (best "
               f"{max(v):.2f}, {max(v) / max(res['no guard']):.2f} of no guard)")
+    looking, kept = config.LoadGuard(seconds=0.0), config.LoadGuard()
+    costs = {}
+    for name, guard_fn in (("a look at /proc", looking), ("a kept verdict", kept)):
+        best = float("inf")
+        for _ in range(5):
+            t0 = time.perf_counter()
+            for _ in range(200):
+                guard_fn(2)
+            best = min(best, (time.perf_counter() - t0) / 200)
+        costs[name] = best
+    print(f"one guard call: a look at /proc {costs['a look at /proc'] * 1e6:.0f} us "
+          f"(its verdict {looking(2)} of 2 threads), a kept verdict "
+          f"{costs['a kept verdict'] * 1e6:.2f} us")
     return 0
 
 

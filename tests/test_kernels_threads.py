@@ -35,7 +35,7 @@ def test_the_guard_can_be_turned_off(monkeypatch):
 
 
 def test_a_verdict_stands_for_guard_seconds_then_the_load_is_read_again():
-    """Reading /proc costs a fifth of a short run: a verdict is reused for GUARD_SECONDS,
+    """Every run asks the guard: a verdict is reused for GUARD_SECONDS,
     then the guard looks again (and sees the machine has become idle); our own threads
     are read only when the machine looks busy."""
     clock, reads, runnable, own = [100.0], [], [99], []

@@ -197,8 +197,7 @@ class AnalogBackend(ChipMixin, Backend):
         """The per-cell fields of a radius-r template's taps for a picture of ``shape``:
         'a_gain', 'b_gain' (the smooth field's gain folded in) and, with multiplier
         offsets, 'a_offset', 'b_offset'. They change with the shape and radius only, so
-        they are remembered (picking and multiplying them was a third of a 128^2 run's
-        fixed cost; benchmarks/bench_run_cost.py). Read-only."""
+        they are remembered (picked and multiplied once, not at every run). Read-only."""
         key = (tuple(shape), r)
         kept = self._taps_kept.get(key)
         if kept is None:
@@ -276,7 +275,7 @@ class AnalogBackend(ChipMixin, Backend):
         the taps' fields) of a loaded template on a picture of ``shape``: what its runs
         share but the input. Without a per-application coefficient error
         (``coef_error_load``) every run of a template realises the same coefficients, so
-        they are remembered (computing them was 80 % of a 128^2 application's fixed cost;
+        they are remembered (what a run costs besides its steps:
         benchmarks/bench_run_cost.py): shared, never written. A bias map is not
         remembered."""
         remember = not self.params["coef_error_load"] and np.ndim(template.z) == 0

@@ -76,8 +76,8 @@ class FixedBackend(ChipMixin, Backend):
         return folded
 
     # Folded templates remembered per backend: a program applies a few templates many
-    # times, and folding one (a dozen small numpy calls) was a sixth of a short
-    # application's fixed cost (benchmarks/bench_run_cost.py).
+    # times, and folding one takes a dozen small numpy calls (what a run costs besides its
+    # steps: benchmarks/bench_run_cost.py).
     FOLDS_KEPT = 64
 
     def _folded(self, template: Template, h: float) -> fx.FoldedTemplate:
@@ -129,8 +129,8 @@ class FixedBackend(ChipMixin, Backend):
 
     def _codes(self, picture, dtype) -> np.ndarray:
         """q(picture) on the state grid (fx.quantize_state's integers, no -0 in float
-        registers) as ``dtype``, in one compiled pass (kernels.fixed_grid.state_codes):
-        numpy's five passes were a third of a 240x320 application's fixed cost."""
+        registers) as ``dtype``, in one compiled pass (kernels.fixed_grid.state_codes)
+        instead of numpy's five."""
         flat = np.ascontiguousarray(picture, dtype=np.float64).reshape(-1)
         out = np.empty(flat.size, dtype=dtype)
         state_codes(flat, self.format.Fs, out)

@@ -435,7 +435,8 @@ def plan(h, w, r, nsteps, track, workers=None, *, kmax=KMAX, rows_per_thread=16,
 
 def cuts(n, parts):
     """``np.linspace(0, n, parts + 1).astype(np.int64)``, the same numbers (numpy's
-    i * (n / parts), truncated, and n last) without its 20 us a call."""
+    i * (n / parts), truncated, and n last) in plain Python, which costs less than
+    linspace's general machinery for a handful of bands (every run plans)."""
     step = n / parts
     return np.array([int(i * step) for i in range(parts)] + [n], dtype=np.int64)
 
@@ -463,7 +464,7 @@ def effective(A):
     """(the radius a (2R+1)^2 template actually reaches, its matching centre block): zero
     outer rings multiply frame cells by zero, so dropping them changes no result, and a
     centre-only template (radius 0) couples no cells. Remembered for the last templates
-    (a run asks once; numpy's argwhere and friends cost 20 us); each call gets a copy of
+    (every run asks; the answer takes several small numpy calls); each call gets a copy of
     the block of its own (writable: a read-only array would compile the kernels it is
     passed to a second time), never a view of the caller's array."""
     key = (A.dtype.str, A.shape, A.tobytes())

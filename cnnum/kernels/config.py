@@ -153,9 +153,10 @@ def pjit(**options):
     return jit(parallel=True, **options)
 
 
-# How long a verdict of free_threads stands (seconds). Reading /proc costs 0.1-0.15 ms
-# (benchmarks/bench_run_cost.py), a fifth of a short template application on a 128^2
-# picture; the load does not change that fast, and a stale verdict costs speed only.
+# How long a verdict of free_threads stands (seconds). A look at /proc costs tens of
+# microseconds, more when the machine looks busy (benchmarks/bench_guard.py prints it),
+# and every run asked; the load does not change that fast, and a stale verdict costs
+# speed only.
 GUARD_SECONDS = 0.05
 
 

@@ -186,9 +186,10 @@ def ideal_ceiling(dtype, reps) -> float:
     return h * n * nk / _best_seconds(one_band, reps) / 1e9 * threads
 
 
-def chip_ceiling(chip, overrides, shape, name, reps) -> float:
+def chip_ceiling(chip, overrides, shape, name, reps) -> tuple[float, float]:
     """The same for a chip backend's picture kernel: its arguments taken from one
-    backend.run, then the kernel alone on one band and one thread, times the threads."""
+    backend.run, then the kernel alone on one band and one thread, times the threads;
+    and the kernel alone on the whole picture as a run plans it (no per-run set-up)."""
     from cnnum.backends import analog as ba
     from cnnum.backends import fixed as bf
 
@@ -218,6 +219,13 @@ def chip_ceiling(chip, overrides, shape, name, reps) -> float:
         return a
 
     args, kwargs = seen["call"]
+    whole_x0 = args[0].copy()
+
+    def planned():
+        args[0][:] = whole_x0
+        kernel(*args, **kwargs)
+
+    kernel_g = shape[0] * shape[1] * args[11] / _best_seconds(planned, reps) / 1e9
     args = [share(a) for a in args]
     kwargs = {k: share(v) for k, v in kwargs.items()} | {
         "layout": (np.array([0, h]), 256, True)}
@@ -227,7 +235,7 @@ def chip_ceiling(chip, overrides, shape, name, reps) -> float:
         args[0][:] = x0
         kernel(*args, **kwargs)
 
-    return h * shape[1] * nsteps / _best_seconds(one_band, reps) / 1e9 * threads
+    return h * shape[1] * nsteps / _best_seconds(one_band, reps) / 1e9 * threads, kernel_g
 
 
 def ceiling_verdicts(row) -> list[str]:
@@ -281,9 +289,10 @@ def chip_rows(reps, seconds):
             ("castle12@1", None, (240, 320), "dense", 4.0),
             ("castle12@1", None, (240, 320), "EDGE", 4.0)):
         r = bench_case(chip, overrides, shape, name, target, reps, seconds)
+        ceiling, kernel = chip_ceiling(chip, overrides, shape, name, reps)
         rows.append({"row": f"{r['chip']} {name} {shape[0]}x{shape[1]}", "G": r["chip_Gcs"],
                      "targets": {} if target is None else {"G": target},
-                     "ceiling_G": chip_ceiling(chip, overrides, shape, name, reps)})
+                     "ceiling_G": ceiling, "kernel_G": kernel})
     return rows
 
 
@@ -328,6 +337,8 @@ def main(argv=None):
         if row["row"].startswith("ideal float32 3x3"):
             row["peak_fraction"] = row["G"] / (peak / 9e9)
         extra = f", {row['peak_fraction']:.0%} of the FMA peak" if "peak_fraction" in row else ""
+        if "kernel_G" in row:
+            extra += f" (the kernel alone, as a run plans it: {row['kernel_G']:.2f} G)"
         print(f"{row['row']}: {row['G']:.2f} G{extra}; " + "; ".join(verdicts(row)))
         for line in ceiling_verdicts(row):
             print(f"    {line}")

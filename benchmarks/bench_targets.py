@@ -46,6 +46,7 @@ from numba import njit, prange
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_backends import bench_case  # noqa: E402
 from bench_core import TEMPLATES, _case, _time_pair, reference_run  # noqa: E402
+from bench_scaling import best_of  # noqa: E402
 
 import cnnum  # noqa: E402
 from cnnum import backends  # noqa: E402
@@ -99,7 +100,6 @@ def fma_peak(reps=5) -> tuple[float, dict]:
     larger of numpy's sgemm (its BLAS, on its threads: n^3 multiply-adds for n x n) and
     the numba loop above. A lower bound of the hardware's peak, measured under the same
     load as the kernels."""
-    import time
 
     threads = numba.get_num_threads()
     out = np.zeros(threads * 8, np.float32)       # several chunks per thread
@@ -158,16 +158,6 @@ def ideal_row(dtype, scipy_target, reps, target):
             | {"x_scipy": scipy_target}}
 
 
-def _best_seconds(fn, reps):
-    fn()
-    best = float("inf")
-    for _ in range(reps):
-        t = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t)
-    return best
-
-
 def ideal_ceiling(dtype, reps) -> float:
     """G cell-steps/s of the ideal kernel on one thread's share of the 256x256 picture
     (its top 256 / threads rows) as one band (no halo, no launches), times the threads."""
@@ -183,7 +173,7 @@ def ideal_ceiling(dtype, reps) -> float:
         planar.euler_run(x, g, A, DT, nk, False, ZERO_FLUX, 0.0, 0.0,
                          plan=(np.array([0, h]), 256, True, 1))
 
-    return h * n * nk / _best_seconds(one_band, reps) / 1e9 * threads
+    return h * n * nk / best_of(one_band, reps) / 1e9 * threads
 
 
 def chip_ceiling(chip, overrides, shape, name, reps) -> tuple[float, float]:
@@ -225,7 +215,7 @@ def chip_ceiling(chip, overrides, shape, name, reps) -> tuple[float, float]:
         args[0][:] = whole_x0
         kernel(*args, **kwargs)
 
-    kernel_g = shape[0] * shape[1] * args[11] / _best_seconds(planned, reps) / 1e9
+    kernel_g = shape[0] * shape[1] * args[11] / best_of(planned, reps) / 1e9
     args = [share(a) for a in args]
     kwargs = {k: share(v) for k, v in kwargs.items()} | {
         "layout": (np.array([0, h]), 256, True)}
@@ -235,7 +225,7 @@ def chip_ceiling(chip, overrides, shape, name, reps) -> tuple[float, float]:
         args[0][:] = x0
         kernel(*args, **kwargs)
 
-    return h * shape[1] * nsteps / _best_seconds(one_band, reps) / 1e9 * threads, kernel_g
+    return h * shape[1] * nsteps / best_of(one_band, reps) / 1e9 * threads, kernel_g
 
 
 def ceiling_verdicts(row) -> list[str]:

@@ -24,10 +24,11 @@ Each row also gets its kernel's ceiling on this machine, measured in the same ru
 kernel stepping one thread's share of the picture (its top rows / threads) as one band
 on one thread (no halo rows recomputed, no parallel launches, no per-run set-up) times
 the threads, i.e. what a perfect split over the threads would reach with this arithmetic
-(``ceiling_G``; the two cores run two such processes side by side at the speed of one,
-measured). A target above it is out of reach of any driver: only other arithmetic could
-meet it (for the float kernels the fma order is fixed by the recorded answers; the
-analog noise generator by the profiles).
+(``ceiling_G``; that the cores run such steps side by side at the speed of one is
+measured too: one process alone, then one per thread at once). A target above it is out
+of reach of any driver: only other arithmetic could meet it (for the float kernels the
+fma order is fixed by the recorded answers; the analog noise generator by the
+profiles).
 """
 
 from __future__ import annotations
@@ -174,6 +175,42 @@ def ideal_ceiling(dtype, reps) -> float:
                          plan=(np.array([0, h]), 256, True, 1))
 
     return h * n * nk / best_of(one_band, reps) / 1e9 * threads
+
+
+_ONE_BAND = """
+import sys, time, numpy as np
+sys.path.insert(0, {bench!r})
+from bench_core import TEMPLATES, _case
+from cnnum.kernels import planar
+from cnnum.kernels.config import ZERO_FLUX
+x0, g = _case(256, np.float32)
+x0, g = np.ascontiguousarray(x0[:128]), np.ascontiguousarray(g[:128])
+A, x, best = TEMPLATES["dense"].astype(np.float32), x0.copy(), float("inf")
+for _ in range({reps}):
+    x[:] = x0
+    t = time.perf_counter()
+    planar.euler_run(x, g, A, 0.1, 600, False, ZERO_FLUX, 0.0, 0.0,
+                     plan=(np.array([0, 128]), 256, True, 1))
+    best = min(best, time.perf_counter() - t)
+print(128 * 256 * 600 / best / 1e9)
+"""
+
+
+def side_by_side(reps) -> tuple[float, list[float]]:
+    """What the ceiling assumes: the ideal float32 one-band step (half the 256^2 picture,
+    one thread) in one process alone, then in one process per thread at once (G each)."""
+    import subprocess
+
+    code = _ONE_BAND.format(bench=str(Path(__file__).resolve().parent), reps=reps)
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+
+    def start():
+        return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                                text=True, env=env)
+
+    alone = float(start().communicate()[0])
+    procs = [start() for _ in range(numba.get_num_threads())]
+    return alone, [float(p.communicate()[0]) for p in procs]
 
 
 def chip_ceiling(chip, overrides, shape, name, reps) -> tuple[float, float]:
@@ -332,12 +369,17 @@ def main(argv=None):
         print(f"{row['row']}: {row['G']:.2f} G{extra}; " + "; ".join(verdicts(row)))
         for line in ceiling_verdicts(row):
             print(f"    {line}")
+    alone, together = side_by_side(reps)
+    print(f"the ceiling's assumption: the ideal float32 one-band step alone {alone:.2f} G, "
+          f"{len(together)} processes at once " + " / ".join(f"{g:.2f}" for g in together)
+          + " G each")
     noise = noise_costs(rows)
     print(f"the noise's cost per cell-step of an ace16k@3 run (its time less the noiseless "
           f"run's): splitmix64 {noise['splitmix64_ns']:.2f} ns, hash32 "
           f"{noise['hash32_ns']:.2f} ns ({noise['ratio']:.1f}x less)")
     result = {"load_before": load, "load_after": os.getloadavg()[0], "fma_per_s": peak,
-              "fma_rates": rates, "rows": rows, "noise": noise}
+              "fma_rates": rates, "rows": rows, "noise": noise,
+              "side_by_side": {"alone_G": alone, "together_G": together}}
     print(f"load after {result['load_after']:.2f}")
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2))

@@ -16,6 +16,7 @@ from cnnum.backends.analog import NONIDEALITIES
 from cnnum.errors import InputError, ProfileError, TemplateError
 from cnnum.fixedpoint import SaturationWarning
 from cnnum.kernels.analog import IRWIN_HALL_SD, analog_run
+from cnnum.remembered import Remembered
 
 NONIDEAL = NONIDEALITIES
 
@@ -367,7 +368,7 @@ def test_remembered_template_coefficients_change_no_run(chip):
     other_z = dense.replace(z=-0.2, name="D3")
     order = [edge, dense, edge, dense, other_b, dense, other_z, edge, other_b]
     kept, forgetful = backends.get(chip, seed=3), backends.get(chip, seed=3)
-    forgetful.PARTS_BYTES = 0
+    forgetful._parts_kept = Remembered(nbytes=0)      # keeps nothing
     for t in order:
         a = kept.run(t, u, u, t_end=1.0)
         b = forgetful.run(t, u, u, t_end=1.0)

@@ -27,6 +27,7 @@ from ..chips import Profile
 from ..errors import InputError, TemplateError
 from ..kernels.analog import NOISE_SD, add_input_term, analog_run, realise_taps
 from ..kernels.analog_memory import quantise, recalled, written
+from ..remembered import Remembered
 from ..result import RunResult
 from ..stability import check_dt
 from ..template import Template
@@ -70,8 +71,8 @@ class AnalogBackend(ChipMixin, Backend):
         self.params = dict(profile.params)
         self.dtype = np.dtype(self.params["precision"])
         self._fields: dict = {}
-        self._taps_kept: dict = {}     # see _tap_fields
-        self._parts_kept: dict = {}    # see _template_part
+        self._taps_kept = Remembered(entries=4)                 # see _tap_fields
+        self._parts_kept = Remembered(nbytes=self.PARTS_BYTES)  # see _template_part
         self.runs = 0      # transients run so far: picks each run's noise stream
         self.writes = 0    # LAM writes so far: picks each write's error
 
@@ -208,9 +209,7 @@ class AnalogBackend(ChipMixin, Backend):
                 kept.update(a_offset=f["a_offset"][idx], b_offset=f["b_offset"][idx])
             for v in kept.values():
                 v.setflags(write=False)
-            if len(self._taps_kept) >= 4:
-                self._taps_kept.pop(next(iter(self._taps_kept)))
-            self._taps_kept[key] = kept
+            self._taps_kept.put(key, kept)
         return kept
 
     def _shared_errors(self, A, B, z, idx, chip, application):
@@ -284,7 +283,7 @@ class AnalogBackend(ChipMixin, Backend):
                    float(template.z), tuple(shape))
             kept = self._parts_kept.get(key)
             if kept is not None:
-                return kept[0]
+                return kept
         r = template.radius
         every = self.multiplier_offsets
         A, B, z, fields, f, inv_tau = self._realisation(template, shape, self.runs,
@@ -306,13 +305,8 @@ class AnalogBackend(ChipMixin, Backend):
             # picture kernel, which never writes them, and stay writable (a read-only
             # array would compile it a second time).
             z.setflags(write=False)
-            arrays = [B, z, taps, coef, part[4]]
-            size = sum(a.nbytes for a in arrays)
-            while self._parts_kept and sum(v[1] for v in self._parts_kept.values()) + size \
-                    > self.PARTS_BYTES:
-                self._parts_kept.pop(next(iter(self._parts_kept)))     # the oldest
-            if size <= self.PARTS_BYTES:
-                self._parts_kept[key] = (part, size)
+            self._parts_kept.put(key, part, sum(a.nbytes for a in (B, z, taps, coef,
+                                                                    part[4])))
         return part
 
     def _steps(self, template, p, x, nsteps, tol):
@@ -482,8 +476,7 @@ def kept(decay_per_s: float, written_at: float, now: float) -> float:
 # builds the instance twice (the compiler measures a tick on a fresh one), a sweep or an
 # evolution many times, and drawing a 128x128 array's fields costs ~25 ms. Read-only, so
 # no caller can change another instance's chip.
-_DRAWN: dict = {}
-_DRAWN_MAX = 4
+_DRAWN = Remembered(entries=4)
 
 
 def _drawn(backend: AnalogBackend, full) -> dict:
@@ -494,9 +487,7 @@ def _drawn(backend: AnalogBackend, full) -> dict:
         fields = backend._draw(full)
         for v in fields.values():
             v.setflags(write=False)
-        if len(_DRAWN) >= _DRAWN_MAX:
-            _DRAWN.pop(next(iter(_DRAWN)))
-        _DRAWN[key] = fields
+        _DRAWN.put(key, fields)
     return fields
 
 

@@ -15,6 +15,7 @@ from ..chips import Profile
 from ..errors import StabilityError, TemplateError
 from ..kernels.fixed import fixed_run
 from ..kernels.fixed_grid import state_codes, state_grid
+from ..remembered import Remembered
 from ..result import RunResult
 from ..template import Template
 from .base import Backend
@@ -46,7 +47,7 @@ class FixedBackend(ChipMixin, Backend):
         self.h = p["h"]
         self.strict = p["strict"]
         self.coef_policy = p["on_coef_overflow"]
-        self._folds: dict = {}
+        self._folds = Remembered(entries=self.FOLDS_KEPT)
 
     @property
     def default_dt(self) -> float:
@@ -95,9 +96,7 @@ class FixedBackend(ChipMixin, Backend):
             for a in (folded.Aq, folded.Bq, folded.gz):
                 if isinstance(a, np.ndarray):
                     a.flags.writeable = False
-            if len(self._folds) >= self.FOLDS_KEPT:
-                self._folds.pop(next(iter(self._folds)))      # the oldest
-            self._folds[key] = folded
+            self._folds.put(key, folded)
         return folded
 
     def _prepared(self, template, u, x0, dt, method):

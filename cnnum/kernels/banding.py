@@ -60,6 +60,7 @@ import numba
 import numpy as np
 from numba import prange
 
+from ..remembered import Remembered
 from .config import PARALLEL, PERIODIC, free_threads, jit, pjit, twin
 from .padding import copy2d, fill_bottom, fill_row_ends, fill_top
 
@@ -457,7 +458,7 @@ def aligned_zeros(shape, dtype, align=64):
     return buf[off:off + n].reshape(shape)
 
 
-_EFFECTIVE: dict = {}   # (dtype, shape, bytes) -> (reach, read-only block): see effective
+_EFFECTIVE = Remembered(entries=64)   # (dtype, shape, bytes) -> (reach, block): effective
 
 
 def effective(A):
@@ -475,9 +476,7 @@ def effective(A):
         reach = int(np.max(np.abs(nz - r))) if nz.size else 0
         block = np.array(A[r - reach:r + reach + 1, r - reach:r + reach + 1], order="C")
         block.setflags(write=False)
-        if len(_EFFECTIVE) >= 64:
-            _EFFECTIVE.pop(next(iter(_EFFECTIVE)))
-        hit = _EFFECTIVE[key] = (reach, block)
+        hit = _EFFECTIVE.put(key, (reach, block))
     return hit[0], hit[1].copy()
 
 

@@ -20,7 +20,7 @@ PACKAGE = Path(cnnum.__file__).resolve().parent
 # itself (its __init__ re-exports the Python API; `from .. import __version__` reads it).
 LAYERS = (
     ("errors", "yamlio", "data", "dtypes", "fileio", "fixedpoint", "images", "parallel",
-     "result", "progress", "argtypes"),
+     "result", "progress", "argtypes", "remembered"),
     ("kernels", "warmup"),     # warmup: compiling kernels in a second process
     ("template", "boundary", "network", "tinynet", "stability", "signals", "library"),
     ("chips", "profiles", "chipspec"),     # the last two re-export cnnum.chips for old importers
